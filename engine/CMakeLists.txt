@@ -1,0 +1,20 @@
+# irtrack_engine: tracker state, evaluation and offline replay (no OpenCV, no protobuf).
+add_library(irtrack_engine STATIC
+  tracker/tc_filter.cpp
+  tracker/track_state.cpp
+  tracker/gap_fill.cpp
+  eval/antiuav_score.cpp
+  eval/ap50.cpp
+)
+target_link_libraries(irtrack_engine PUBLIC irtrack_kernels)
+
+# irtrack_formats: challenge and detection file formats (JSON through nlohmann-json) and the
+# offline replay that reads them; kept out of the core so embedded users need no JSON.
+add_library(irtrack_formats STATIC
+  formats/json_file.cpp
+  formats/frame_key.cpp
+  formats/coco_detections.cpp
+  formats/challenge_format.cpp
+  replay/fuse_replay.cpp
+)
+target_link_libraries(irtrack_formats PUBLIC irtrack_engine nlohmann_json::nlohmann_json)

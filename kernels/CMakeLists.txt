@@ -1,0 +1,13 @@
+# irtrack_kernels: numeric kernels, scalar references plus per-ISA SIMD variants.
+add_library(irtrack_kernels STATIC
+  common/isa.cpp
+  boxes/score_scan.cpp
+  boxes/nms.cpp
+  boxes/decode.cpp
+  boxes/letterbox.cpp
+  boxes/wbf.cpp
+)
+irtrack_add_isa_variants(irtrack_kernels boxes/score_scan_simd.cpp)
+target_include_directories(irtrack_kernels PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(irtrack_kernels PUBLIC ${IRTRACK_ISA_DEFINITIONS})
+target_include_directories(irtrack_kernels SYSTEM PUBLIC ${XSIMD_INCLUDE_DIR})

@@ -1,0 +1,9 @@
+// The irtrack subcommands; each returns a process exit code (0 ok, 1 error, 2 usage).
+#pragma once
+
+namespace irtrack::cli {
+
+int cmd_fuse(int argc, char** argv);
+int cmd_score(int argc, char** argv);
+
+}  // namespace irtrack::cli

@@ -1,0 +1,32 @@
+// irtrack: the command-line front end. `irtrack help` lists the subcommands.
+#include <cstdio>
+#include <cstring>
+
+#include "tools/irtrack/commands.h"
+
+namespace {
+
+const char kUsage[] =
+    "usage: irtrack <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  fuse DET.json [DET.json ...] --output-dir DIR [options]\n"
+    "        replay NMS'd detections through WBF, best box and TC-Filtering\n"
+    "  score RESULTS_DIR LABELS_DIR [--json]\n"
+    "        Anti-UAV challenge score of result files against IR_label.json files\n"
+    "\n"
+    "Run `irtrack <command> --help` for a command's options.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "help") || !std::strcmp(argv[1], "--help")) {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const char* cmd = argv[1];
+  if (!std::strcmp(cmd, "fuse")) return irtrack::cli::cmd_fuse(argc, argv);
+  if (!std::strcmp(cmd, "score")) return irtrack::cli::cmd_score(argc, argv);
+  std::fprintf(stderr, "irtrack: unknown command '%s'\n\n%s", cmd, kUsage);
+  return 2;
+}
