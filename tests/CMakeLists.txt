@@ -1,1 +1,42 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Paths the tests read: committed fixtures, and the shared data set beside the clone.
+set(IRTRACK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Shared data folder")
+
+function(irtrack_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE irtrack_formats GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    IRTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IRTRACK_SHARED_DIR="${IRTRACK_SHARED_DIR}"
+    IRTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+irtrack_test(test_boxes
+  boxes/test_wbf.cpp
+  boxes/test_wbf_properties.cpp
+  boxes/test_nms_decode.cpp
+  boxes/test_score_scan.cpp
+  boxes/test_letterbox.cpp)
+irtrack_test(test_tracker
+  tracker/test_tc_filter.cpp
+  tracker/test_gap_fill.cpp)
+irtrack_test(test_eval
+  eval/test_antiuav_score.cpp
+  eval/test_ap50.cpp)
+irtrack_test(test_formats
+  formats/test_coco_detections.cpp
+  formats/test_challenge_format.cpp
+  formats/test_frame_key.cpp)
+irtrack_test(test_replay replay/test_replay.cpp)
+
+# The CLI end to end: exit codes and messages on good and bad input.
+if(IRTRACK_BUILD_TOOLS)
+  add_test(NAME cli_errors
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh $<TARGET_FILE:irtrack>)
+endif()
+
+if(IRTRACK_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -12,8 +12,8 @@ void TrackState::reset() {
   held_ = 0;
 }
 
-void TrackState::accept(const ScoredBox& box) {
-  tc_.on_accepted(box_center_x(box), box_center_y(box), frame_);
+void TrackState::accept(const ScoredBox& box, int64_t frame) {
+  tc_.on_accepted(box_center_x(box), box_center_y(box), frame);
   last_w_ = box.x2 - box.x1;
   last_h_ = box.y2 - box.y1;
   held_ = 0;
@@ -21,7 +21,7 @@ void TrackState::accept(const ScoredBox& box) {
 
 void TrackState::start_with_box(const ScoredBox& first_box) {
   reset();
-  accept(first_box);
+  accept(first_box, 0);
   frame_ = 1;
 }
 
@@ -38,7 +38,7 @@ TrackStep TrackState::update(const FusedBox* boxes, size_t count) {
   const FusedBox& best = boxes[0];
   const ScoredBox cand{best.x1, best.y1, best.x2, best.y2, best.score, best.label};
   if (tc_.accepts(box_center_x(cand), box_center_y(cand), frame)) {
-    accept(cand);
+    accept(cand, frame);
     step.kind = TrackStep::kDetected;
     step.box = cand;
     return step;

@@ -42,7 +42,7 @@ class TrackState {
   int64_t next_frame() const { return frame_; }
 
  private:
-  void accept(const ScoredBox& box);
+  void accept(const ScoredBox& box, int64_t frame);
 
   TrackerParams params_;
   TcFilter tc_;
