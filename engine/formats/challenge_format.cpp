@@ -107,14 +107,15 @@ Status read_results(const std::string& path, TrackResult* out) {
 }
 
 std::string results_to_json(const TrackResult& r) {
-  nlohmann::json res = nlohmann::json::array();
+  // ordered_json keeps "res" first, as the challenge files have it.
+  nlohmann::ordered_json res = nlohmann::ordered_json::array();
   for (const OptionalXywh& o : r.res) {
     if (o.present)
       res.push_back({o.box.x, o.box.y, o.box.w, o.box.h});
     else
-      res.push_back(nlohmann::json::array());
+      res.push_back(nlohmann::ordered_json::array());
   }
-  nlohmann::json doc = {{"res", std::move(res)}};
+  nlohmann::ordered_json doc = {{"res", std::move(res)}};
   if (!r.frames.empty()) doc["frames"] = r.frames;
   return doc.dump() + "\n";
 }

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang (build-fuzz/) and runs each for N seconds on a
+# scratch copy of its committed seed corpus. A crash, leak or sanitizer report fails.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+seconds="${1:-20}"
+CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DIRTRACK_BUILD_FUZZ=ON -DIRTRACK_BUILD_TOOLS=OFF -DIRTRACK_BUILD_BENCH=OFF > build-fuzz.log 2>&1 \
+  || { cat build-fuzz.log; exit 1; }
+targets=(fuzz_detection_readers)
+cmake --build build-fuzz --target "${targets[@]}" >> build-fuzz.log 2>&1 || { tail -50 build-fuzz.log; exit 1; }
+for t in "${targets[@]}"; do
+  corpus=$(mktemp -d)
+  cp tests/fuzz/corpus/* "$corpus"/
+  echo "fuzzing $t for ${seconds}s"
+  ./build-fuzz/tests/fuzz/"$t" "$corpus" -max_total_time="$seconds" -max_len=4096 -print_final_stats=1 2>&1 | tail -4
+  rm -rf "$corpus"
+done
+echo "fuzz: ${#targets[@]} passed, 0 failed"

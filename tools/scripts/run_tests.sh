@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The whole test suite: install, build (warnings are errors), run every ctest test, then
+# fuzz the readers briefly with libFuzzer (clang build in build-fuzz/).
+# usage: bash tools/scripts/run_tests.sh [FUZZ_SECONDS]   (default 20 per target)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+fuzz_seconds="${1:-20}"
+bash .ci/install-deps.sh
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DIRTRACK_WERROR=ON
+cmake --build build
+ctest --test-dir build --output-on-failure
+bash tests/fuzz/run_fuzz.sh "$fuzz_seconds"
