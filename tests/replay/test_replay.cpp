@@ -66,6 +66,24 @@ TEST(Replay, MinScoreTopKFrameOrderAndSizes) {
   EXPECT_NEAR(out[1].track.res[0].box.x, 10.0, 1e-9);  // top-1 is the 0.95 box
 }
 
+TEST(Replay, OutOfOrderEntriesAndBoxesOutsideTheFrame) {
+  // Entries arrive out of frame order and a box reaches past the frame's right edge:
+  // frames come out sorted, and the box is clipped to the frame (WBF's [0, 1] clipping).
+  const std::vector<CocoDetection> a = {det("s", "3", 630, 100, 20, 10, 0.9),
+                                        det("s", "1", 100, 100, 20, 10, 0.9),
+                                        det("s", "2", 700, 100, 20, 10, 0.9)};  // fully outside
+  std::vector<ReplaySource> src = {{"a", &a}};
+  std::vector<SequenceTrack> out;
+  ASSERT_TRUE(replay_fusion(src, ReplayOptions{}, &out).ok());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].track.frames, (std::vector<std::string>{"1", "2", "3"}));
+  EXPECT_TRUE(out[0].track.res[0].present);
+  EXPECT_FALSE(out[0].track.res[1].present);  // zero area after clipping: dropped
+  ASSERT_TRUE(out[0].track.res[2].present);
+  EXPECT_DOUBLE_EQ(out[0].track.res[2].box.x, 630.0);
+  EXPECT_DOUBLE_EQ(out[0].track.res[2].box.w, 10.0);  // clipped at x = 640
+}
+
 TEST(Replay, ErrorsNameTheProblem) {
   std::vector<SequenceTrack> out;
   EXPECT_FALSE(replay_fusion({}, ReplayOptions{}, &out).ok());
