@@ -47,8 +47,14 @@ function(irtrack_add_isa_variants target source)
     if(NOT old STREQUAL content)
       file(WRITE ${generated} "${content}")
     endif()
+    # GCC 12's AVX-512 intrinsic headers trip -Wmaybe-uninitialized on their own
+    # _mm512_undefined_* placeholders; the warning is silenced for these files only.
+    set(isa_options ${IRTRACK_ISA_FLAGS_${isa}})
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      list(APPEND isa_options -Wno-maybe-uninitialized)
+    endif()
     set_source_files_properties(${generated} PROPERTIES
-      COMPILE_OPTIONS "${IRTRACK_ISA_FLAGS_${isa}}"
+      COMPILE_OPTIONS "${isa_options}"
       OBJECT_DEPENDS ${abs_source})
     target_sources(${target} PRIVATE ${generated})
   endforeach()

@@ -6,8 +6,12 @@ add_library(irtrack_kernels STATIC
   boxes/decode.cpp
   boxes/letterbox.cpp
   boxes/wbf.cpp
+  framediff/dynamics_rows.cpp
+  framediff/frame_dynamics.cpp
+  framediff/fused_input.cpp
 )
 irtrack_add_isa_variants(irtrack_kernels boxes/score_scan_simd.cpp)
+irtrack_add_isa_variants(irtrack_kernels framediff/dynamics_rows_simd.cpp)
 target_include_directories(irtrack_kernels PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(irtrack_kernels PUBLIC ${IRTRACK_ISA_DEFINITIONS})
 target_include_directories(irtrack_kernels SYSTEM PUBLIC ${XSIMD_INCLUDE_DIR})

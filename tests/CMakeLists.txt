@@ -30,6 +30,10 @@ irtrack_test(test_formats
   formats/test_challenge_format.cpp
   formats/test_frame_key.cpp)
 irtrack_test(test_replay replay/test_replay.cpp)
+irtrack_test(test_framediff
+  framediff/test_dynamics_rows.cpp
+  framediff/test_frame_dynamics.cpp
+  framediff/test_fused_input.cpp)
 
 # The CLI end to end: exit codes and messages on good and bad input.
 if(IRTRACK_BUILD_TOOLS)
