@@ -9,9 +9,17 @@ add_library(irtrack_kernels STATIC
   framediff/dynamics_rows.cpp
   framediff/frame_dynamics.cpp
   framediff/fused_input.cpp
+  common/thread_pool.cpp
+  flow/farneback_setup.cpp
+  flow/farneback_rows.cpp
+  flow/farneback.cpp
+  flow/flow_normalize.cpp
 )
 irtrack_add_isa_variants(irtrack_kernels boxes/score_scan_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels framediff/dynamics_rows_simd.cpp)
+irtrack_add_isa_variants(irtrack_kernels flow/farneback_rows_simd.cpp)
 target_include_directories(irtrack_kernels PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(irtrack_kernels PUBLIC ${IRTRACK_ISA_DEFINITIONS})
+find_package(Threads REQUIRED)
+target_link_libraries(irtrack_kernels PUBLIC Threads::Threads)
 target_include_directories(irtrack_kernels SYSTEM PUBLIC ${XSIMD_INCLUDE_DIR})

@@ -34,6 +34,15 @@ irtrack_test(test_framediff
   framediff/test_dynamics_rows.cpp
   framediff/test_frame_dynamics.cpp
   framediff/test_fused_input.cpp)
+irtrack_test(test_flow
+  flow/test_farneback_rows.cpp
+  flow/test_farneback.cpp)
+if(IRTRACK_WITH_OPENCV)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc video videoio)
+  irtrack_test(test_flow_opencv flow/test_farneback_opencv.cpp)
+  target_link_libraries(test_flow_opencv PRIVATE ${OpenCV_LIBS})
+  target_include_directories(test_flow_opencv SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()
 
 # The CLI end to end: exit codes and messages on good and bad input.
 if(IRTRACK_BUILD_TOOLS)

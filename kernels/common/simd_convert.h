@@ -1,0 +1,72 @@
+// float32 <-> float64 conversions of whole xsimd batches, which xsimd 8.1 lacks: a float
+// batch becomes two double batches (low and high lanes) and back. Per-ISA intrinsics chosen
+// with `if constexpr` on the architecture (only the branch of the compiled ISA is
+// instantiated); a portable lane-by-lane fallback for any other architecture.
+#pragma once
+
+#include <type_traits>
+
+#include <xsimd/xsimd.hpp>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define IRTRACK_X86_INTRINSICS 1
+#else
+#define IRTRACK_X86_INTRINSICS 0
+#endif
+
+namespace irtrack::simd {
+
+template <class A>
+inline void to_double_halves(const xsimd::batch<float, A>& f, xsimd::batch<double, A>* lo,
+                             xsimd::batch<double, A>* hi) {
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
+    __m512 v = f;
+    *lo = _mm512_cvtps_pd(_mm512_castps512_ps256(v));
+    *hi = _mm512_cvtps_pd(_mm512_extractf32x8_ps(v, 1));
+  } else if constexpr (std::is_base_of<xsimd::avx, A>::value) {
+    __m256 v = f;
+    *lo = _mm256_cvtps_pd(_mm256_castps256_ps128(v));
+    *hi = _mm256_cvtps_pd(_mm256_extractf128_ps(v, 1));
+  } else if constexpr (std::is_base_of<xsimd::sse2, A>::value) {
+    __m128 v = f;
+    *lo = _mm_cvtps_pd(v);
+    *hi = _mm_cvtps_pd(_mm_movehl_ps(v, v));
+  } else
+#endif
+  {
+    constexpr size_t n = xsimd::batch<float, A>::size;
+    alignas(64) float in[n];
+    alignas(64) double out[n];
+    f.store_aligned(in);
+    for (size_t i = 0; i < n; ++i) out[i] = in[i];
+    *lo = xsimd::batch<double, A>::load_aligned(out);
+    *hi = xsimd::batch<double, A>::load_aligned(out + n / 2);
+  }
+}
+
+template <class A>
+inline xsimd::batch<float, A> from_double_halves(const xsimd::batch<double, A>& lo,
+                                                 const xsimd::batch<double, A>& hi) {
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
+    return _mm512_insertf32x8(_mm512_castps256_ps512(_mm512_cvtpd_ps(lo)), _mm512_cvtpd_ps(hi), 1);
+  } else if constexpr (std::is_base_of<xsimd::avx, A>::value) {
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(lo)), _mm256_cvtpd_ps(hi), 1);
+  } else if constexpr (std::is_base_of<xsimd::sse2, A>::value) {
+    return _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi));
+  } else
+#endif
+  {
+    constexpr size_t n = xsimd::batch<float, A>::size;
+    alignas(64) double in[n];
+    alignas(64) float out[n];
+    lo.store_aligned(in);
+    hi.store_aligned(in + n / 2);
+    for (size_t i = 0; i < n; ++i) out[i] = static_cast<float>(in[i]);
+    return xsimd::batch<float, A>::load_aligned(out);
+  }
+}
+
+}  // namespace irtrack::simd

@@ -1,0 +1,60 @@
+// ThreadPool: a fixed set of workers running one parallel_for at a time.
+//
+// The work split is deterministic — [0, n) is cut into `threads` contiguous chunks, chunk t
+// to thread t (the caller runs chunk 0) — and kernels only split over independent outputs,
+// so results never depend on the thread count or on scheduling.
+#pragma once
+
+#include <condition_variable>
+#include <cstddef>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace irtrack {
+
+// A non-owning reference to a callable fn(begin, end, thread_index): unlike std::function it
+// never allocates, so a parallel_for per row pass costs no heap traffic.
+class RangeFn {
+ public:
+  template <class F>
+  RangeFn(const F& f)  // NOLINT: implicit by design, like std::function
+      : obj_(&f), call_([](const void* o, size_t b, size_t e, int t) { (*static_cast<const F*>(o))(b, e, t); }) {}
+  void operator()(size_t b, size_t e, int t) const { call_(obj_, b, e, t); }
+
+ private:
+  const void* obj_;
+  void (*call_)(const void*, size_t, size_t, int);
+};
+
+class ThreadPool {
+ public:
+  // threads >= 1; threads - 1 workers are started.
+  explicit ThreadPool(int threads = 1);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  int threads() const { return static_cast<int>(workers_.size()) + 1; }
+  // fn(begin, end, thread_index) over contiguous chunks of [0, n). Blocks until done.
+  void parallel_for(size_t n, RangeFn fn);
+
+ private:
+  void worker(int index);
+  std::vector<std::thread> workers_;
+  std::mutex mu_;
+  std::condition_variable start_cv_, done_cv_;
+  const RangeFn* job_ = nullptr;
+  size_t n_ = 0;
+  unsigned generation_ = 0;
+  int pending_ = 0;
+  bool stop_ = false;
+};
+
+// Chunk t of [0, n) split into `parts` contiguous pieces.
+inline void chunk_range(size_t n, int parts, int t, size_t* begin, size_t* end) {
+  *begin = n * static_cast<size_t>(t) / static_cast<size_t>(parts);
+  *end = n * static_cast<size_t>(t + 1) / static_cast<size_t>(parts);
+}
+
+}  // namespace irtrack

@@ -1,0 +1,418 @@
+// Farneback dense optical flow: pyramid, expansion, iterations (see farneback.h).
+#include "kernels/flow/farneback.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "kernels/flow/farneback_setup.h"
+
+namespace irtrack {
+namespace {
+
+constexpr int kMinLevelSize = 32;  // OpenCV's min_size for the coarsest level
+
+int reflect101(int i, int n) {
+  if (n == 1) return 0;
+  while (i < 0 || i >= n) i = i < 0 ? -i : 2 * n - 2 - i;
+  return i;
+}
+int clampi(int i, int n) { return i < 0 ? 0 : (i >= n ? n - 1 : i); }
+
+// Fills e[-r..-1] and e[n..n+r-1] around a row of n values (replicate or reflect-101).
+void extend_row(float* e, int n, int r, bool reflect) {
+  for (int i = 1; i <= r; ++i) {
+    e[-i] = e[reflect ? reflect101(-i, n) : 0];
+    e[n - 1 + i] = e[reflect ? reflect101(n - 1 + i, n) : n - 1];
+  }
+}
+
+}  // namespace
+
+int FarnebackFlow::level_count(int width, int height, const FarnebackParams& p) {
+  double scale = 1;
+  int k = 0;
+  for (; k < p.levels; ++k) {
+    scale *= p.pyr_scale;
+    if (width * scale < kMinLevelSize || height * scale < kMinLevelSize) break;
+  }
+  return k;
+}
+
+template <class F>
+void FarnebackFlow::parallel_rows(int rows, const F& fn) {
+  const int threads = pool_ ? pool_->threads() : 1;
+  if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
+  if (pool_ == nullptr || threads == 1) {
+    fn(0, rows, scratch_[0]);
+    return;
+  }
+  const auto chunk = [&](size_t b, size_t e, int t) {
+    fn(static_cast<int>(b), static_cast<int>(e), scratch_[static_cast<size_t>(t)]);
+  };
+  pool_->parallel_for(static_cast<size_t>(rows), chunk);
+}
+
+void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane* out) {
+  const std::vector<float>& k = lv.blur;
+  const int w = lv.w, h = lv.h;
+  const int r = static_cast<int>(k.size()) - 1, W = full.w, H = full.h;
+  out->resize(w, h);
+  const bool same = (w == W && h == H);
+  const LinearTaps& xt = lv.image_x;
+  const LinearTaps& yt = lv.image_y;
+  parallel_rows(h, [&](int y0, int y1, Scratch& s) {
+    s.a.resize(static_cast<size_t>(W + 2 * r));
+    s.b.resize(static_cast<size_t>(W));
+    s.c.resize(static_cast<size_t>(w));
+    s.d.resize(static_cast<size_t>(w));
+    s.ptrs.resize(static_cast<size_t>(2 * r + 1));
+    float* vert = s.a.data() + r;
+    // Blurred source row `sy`, horizontally resampled to w columns, into `dst`.
+    auto blurred_resampled_row = [&](int sy, float* dst) {
+      for (int i = -r; i <= r; ++i) s.ptrs[static_cast<size_t>(i + r)] = full.row(reflect101(sy + i, H));
+      t_->sym_vertical(s.ptrs.data(), k.data(), r, vert, W);
+      extend_row(vert, W, r, /*reflect=*/true);
+      if (same) {
+        t_->sym_horizontal(vert, k.data(), r, dst, W);
+        return;
+      }
+      // Only the columns the resize reads are blurred horizontally.
+      auto blur_at = [&](int x) {
+        float v = vert[x] * k[0];
+        for (int i = 1; i <= r; ++i) v = v + (vert[x - i] + vert[x + i]) * k[static_cast<size_t>(i)];
+        return v;
+      };
+      for (int dx = 0; dx < w; ++dx) {
+        const int sx = xt.index[static_cast<size_t>(dx)];
+        const float f = xt.frac[static_cast<size_t>(dx)];
+        dst[dx] = f == 0.0f ? blur_at(sx) : blur_at(sx) * (1.0f - f) + blur_at(sx + 1) * f;
+      }
+    };
+    int cached_row[2] = {-1, -1};
+    float* cache[2] = {s.c.data(), s.d.data()};
+    auto row_of = [&](int sy) -> const float* {
+      for (int c = 0; c < 2; ++c)
+        if (cached_row[c] == sy) return cache[c];
+      const int slot = cached_row[0] < cached_row[1] ? 0 : 1;  // evict the older (lower) row
+      cached_row[slot] = sy;
+      blurred_resampled_row(sy, cache[slot]);
+      return cache[slot];
+    };
+    for (int y = y0; y < y1; ++y) {
+      float* o = out->row(y);
+      if (same) {
+        blurred_resampled_row(y, o);
+        continue;
+      }
+      const int sy = yt.index[static_cast<size_t>(y)];
+      const float f = yt.frac[static_cast<size_t>(y)];
+      const float* r0 = row_of(sy);
+      if (f == 0.0f) {
+        std::memcpy(o, r0, static_cast<size_t>(w) * sizeof(float));
+        continue;
+      }
+      const float* r1 = row_of(sy + 1);
+      r0 = row_of(sy);  // may have been evicted by the fetch of sy + 1
+      for (int x = 0; x < w; ++x) o[x] = r0[x] * (1.0f - f) + r1[x] * f;
+    }
+  });
+}
+
+void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
+  const int w = img.w, h = img.h, n = poly_n_;
+  for (int p = 0; p < 5; ++p) r[p].resize(w, h);
+  parallel_rows(h, [&](int y0, int y1, Scratch& s) {
+    for (auto* v : {&s.a, &s.b, &s.c}) v->resize(static_cast<size_t>(w + 2 * n));
+    s.ptrs.resize(static_cast<size_t>(2 * n + 1));
+    float* t0 = s.a.data() + n;
+    float* t1 = s.b.data() + n;
+    float* t2 = s.c.data() + n;
+    for (int y = y0; y < y1; ++y) {
+      for (int k = 0; k <= n; ++k) {
+        s.ptrs[static_cast<size_t>(n - k)] = img.row(clampi(y - k, h));
+        s.ptrs[static_cast<size_t>(n + k)] = img.row(clampi(y + k, h));
+      }
+      t_->poly_vertical(s.ptrs.data(), poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, t0, t1, t2, w);
+      extend_row(t0, w, n, false);
+      extend_row(t1, w, n, false);
+      extend_row(t2, w, n, false);
+      float* const out[5] = {r[0].row(y), r[1].row(y), r[2].row(y), r[3].row(y), r[4].row(y)};
+      t_->poly_horizontal(t0, t1, t2, poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, poly_ig_, out, w);
+    }
+  });
+}
+
+void FarnebackFlow::update_matrix_row(int y) {
+  FlowMatricesRow row;
+  for (int p = 0; p < 5; ++p) {
+    row.r0[p] = r0_[p].row(y);
+    row.r1[p] = r1_[p].row(0);
+    row.m[p] = m_[p].row(y);
+  }
+  row.r1_stride = u_.w;
+  row.u = u_.row(y);
+  row.v = v_.row(y);
+  row.width = u_.w;
+  row.height = u_.h;
+  row.y = y;
+  t_->update_matrices(row);
+}
+
+void FarnebackFlow::update_matrices() {
+  for (int p = 0; p < 5; ++p) m_[p].resize(u_.w, u_.h);
+  parallel_rows(u_.h, [&](int b, int e, Scratch&) {
+    for (int y = b; y < e; ++y) update_matrix_row(y);
+  });
+}
+
+void FarnebackFlow::window_and_solve(int m, float scale, const float* kernel) {
+  const int w = u_.w, h = u_.h, taps = 2 * m + 1;
+  constexpr int kBoxAnchor = 16;
+  parallel_rows(h, [&](int y0, int y1, Scratch& s) {
+    for (auto& e : s.ext) e.resize(static_cast<size_t>(w + 2 * m));
+    s.ptrs.resize(static_cast<size_t>(5 * taps));
+    float* ext[5];
+    for (int p = 0; p < 5; ++p) ext[p] = s.ext[p].data() + m;
+    auto direct_box = [&](int y) {
+      for (int p = 0; p < 5; ++p)
+        for (int j = 0; j < taps; ++j)
+          s.ptrs[static_cast<size_t>(p * taps + j)] = m_[p].row(clampi(y - m + j, h));
+      t_->box_vertical(s.ptrs.data(), m, ext, w);
+    };
+    auto slide_box = [&](int y) {  // window of row y from the window of row y - 1
+      const float* add[5];
+      const float* sub[5];
+      for (int p = 0; p < 5; ++p) {
+        add[p] = m_[p].row(clampi(y + m, h));
+        sub[p] = m_[p].row(clampi(y - m - 1, h));
+      }
+      t_->box_slide(ext, add, sub, w);
+    };
+    // The box sum restarts from a direct sum every kBoxAnchor rows and slides in between, at
+    // the same rows whatever the thread split: a chunk starting between anchors first slides
+    // up from the anchor before it. So the float rounding never depends on the thread count.
+    if (kernel == nullptr) {
+      const int anchor = y0 - y0 % kBoxAnchor;
+      direct_box(anchor);
+      for (int y = anchor + 1; y <= y0; ++y) slide_box(y);
+    }
+    for (int y = y0; y < y1; ++y) {
+      if (kernel == nullptr) {
+        if (y > y0) {
+          if (y % kBoxAnchor == 0) direct_box(y);
+          else slide_box(y);
+        }
+      } else {
+        for (int p = 0; p < 5; ++p)
+          for (int j = 0; j < taps; ++j)
+            s.ptrs[static_cast<size_t>(p * taps + j)] = m_[p].row(clampi(y - m + j, h));
+        for (int p = 0; p < 5; ++p) t_->sym_vertical(s.ptrs.data() + p * taps, kernel, m, ext[p], w);
+      }
+      // Border copies go outside [0, w) and never feed the next slide.
+      for (int p = 0; p < 5; ++p) extend_row(ext[p], w, m, false);
+      const float* const e[5] = {ext[0], ext[1], ext[2], ext[3], ext[4]};
+      t_->window_solve(e, kernel, m, scale, u_.row(y), v_.row(y), w);
+    }
+  });
+}
+
+bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
+  const double key[6] = {static_cast<double>(W), static_cast<double>(H), p.pyr_scale,
+                         static_cast<double>(p.levels), static_cast<double>(p.winsize),
+                         p.gaussian_window ? 1.0 : 0.0};
+  if (std::equal(key, key + 6, level_key_)) return false;
+  std::copy(key, key + 6, level_key_);
+  const int count = level_count(W, H, p);
+  levels_.assign(static_cast<size_t>(count + 1), Level{});
+  for (int k = 0; k <= count; ++k) {
+    Level& lv = levels_[static_cast<size_t>(k)];
+    double scale = 1;
+    for (int i = 0; i < k; ++i) scale *= p.pyr_scale;
+    // OpenCV's per-level smoothing of the full-resolution image before resampling.
+    const double sigma = (1.0 / scale - 1) * 0.5;
+    const int ksize = std::max(static_cast<int>(std::lrint(sigma * 5)) | 1, 3);
+    lv.scale = scale;
+    lv.w = static_cast<int>(std::lrint(W * scale));
+    lv.h = static_cast<int>(std::lrint(H * scale));
+    lv.blur = gaussian_kernel_half(ksize, sigma);
+    lv.image_x = linear_taps_f32(W, lv.w);
+    lv.image_y = linear_taps_f32(H, lv.h);
+  }
+  for (int k = 0; k < count; ++k) {
+    Level& lv = levels_[static_cast<size_t>(k)];
+    const Level& coarser = levels_[static_cast<size_t>(k + 1)];
+    lv.flow_x = linear_taps_f32(coarser.w, lv.w);
+    lv.flow_y = linear_taps_f32(coarser.h, lv.h);
+  }
+  window_ = p.gaussian_window ? farneback_window_kernel(p.winsize / 2) : std::vector<float>();
+  for (auto& r : resample_row_) r.resize(static_cast<size_t>(W));
+  return true;
+}
+
+Status FarnebackFlow::check_call(ConstPlane8 next, const FarnebackParams& p, FloatPlane u, FloatPlane v) {
+  IRTRACK_RETURN_IF_ERROR(check_plane(next, "farneback: next frame"));
+  IRTRACK_RETURN_IF_ERROR(check_plane(u, "farneback: flow u"));
+  IRTRACK_RETURN_IF_ERROR(check_plane(v, "farneback: flow v"));
+  IRTRACK_RETURN_IF_ERROR(check_same_size(next, u, "farneback: flow u"));
+  IRTRACK_RETURN_IF_ERROR(check_same_size(next, v, "farneback: flow v"));
+  if (next.width < 16 || next.height < 16)
+    return Status::Error("farneback: frames must be at least 16x16 (got " + std::to_string(next.width) +
+                         "x" + std::to_string(next.height) + ")");
+  if (!(p.pyr_scale > 0 && p.pyr_scale < 1)) return Status::Error("farneback: pyr_scale must be in (0, 1)");
+  if (p.levels < 0 || p.levels > 32) return Status::Error("farneback: levels must be in [0, 32]");
+  if (p.winsize < 1 || p.winsize > 255) return Status::Error("farneback: winsize must be in [1, 255]");
+  if (p.iterations < 1 || p.iterations > 1000) return Status::Error("farneback: iterations must be in [1, 1000]");
+  if (p.poly_n != 5 && p.poly_n != 7) return Status::Error("farneback: poly_n must be 5 or 7");
+  if (!(p.poly_sigma >= 0 && p.poly_sigma < 100)) return Status::Error("farneback: poly_sigma must be in [0, 100)");
+  return Status::Ok();
+}
+
+void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot) {
+  const int W = frame.width, H = frame.height;
+  full_.resize(W, H);
+  for (int y = 0; y < H; ++y) {
+    const uint8_t* s = frame.row(y);
+    float* d = full_.row(y);
+    for (int x = 0; x < W; ++x) d[x] = static_cast<float>(s[x]);
+  }
+  for (size_t li = 0; li < levels_.size(); ++li) {
+    build_level_image(full_, levels_[li], &level_img_);
+    poly_expand(level_img_, &level_r_[slot][5 * li]);
+  }
+}
+
+void FarnebackFlow::setup(const FarnebackParams& p, int W, int H) {
+  t_ = rows_ ? rows_ : &farneback_rows();
+  if (poly_n_ != p.poly_n || poly_g_.empty() || poly_sigma_ != p.poly_sigma) {
+    farneback_poly_setup(p.poly_n, p.poly_sigma, &poly_g_, &poly_xg_, &poly_xxg_, poly_ig_);
+    poly_n_ = p.poly_n;
+    poly_sigma_ = p.poly_sigma;
+    have_prev_ = false;
+  }
+  if (prepare_levels(W, H, p)) have_prev_ = false;
+  for (auto& slot : level_r_) slot.resize(5 * levels_.size());
+}
+
+Status FarnebackFlow::compute(ConstPlane8 prev, ConstPlane8 next, const FarnebackParams& p, FloatPlane u,
+                              FloatPlane v) {
+  IRTRACK_RETURN_IF_ERROR(check_plane(prev, "farneback: previous frame"));
+  IRTRACK_RETURN_IF_ERROR(check_same_size(prev, next, "farneback: frames"));
+  IRTRACK_RETURN_IF_ERROR(check_call(next, p, u, v));
+  setup(p, prev.width, prev.height);
+  expand_frame(prev, prev_slot_);
+  expand_frame(next, 1 - prev_slot_);
+  solve_levels(p, u, v);
+  return Status::Ok();
+}
+
+Status FarnebackFlow::compute_next(ConstPlane8 next, const FarnebackParams& p, FloatPlane u, FloatPlane v) {
+  IRTRACK_RETURN_IF_ERROR(check_call(next, p, u, v));
+  setup(p, next.width, next.height);
+  if (!have_prev_ || next.width != stream_w_ || next.height != stream_h_)
+    return Status::Error("farneback: compute_next needs an earlier frame of the same size and parameters "
+                         "(call push_frame or compute first)");
+  expand_frame(next, 1 - prev_slot_);
+  solve_levels(p, u, v);
+  return Status::Ok();
+}
+
+Status FarnebackFlow::push_frame(ConstPlane8 frame, const FarnebackParams& p) {
+  IRTRACK_RETURN_IF_ERROR(check_plane(frame, "farneback: frame"));
+  if (frame.width < 16 || frame.height < 16) return Status::Error("farneback: frames must be at least 16x16");
+  setup(p, frame.width, frame.height);
+  expand_frame(frame, prev_slot_);
+  have_prev_ = true;
+  stream_w_ = frame.width;
+  stream_h_ = frame.height;
+  return Status::Ok();
+}
+
+void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPlane v) {
+  const int W = u.width, H = u.height;
+  const int m = p.winsize / 2;
+  const float box_scale = static_cast<float>(1.0 / (p.winsize * p.winsize));
+  const float up = static_cast<float>(1.0 / p.pyr_scale);
+  for (size_t li = levels_.size(); li-- > 0;) {
+    const Level& lv = levels_[li];
+    const int w = lv.w, h = lv.h;
+    u_.resize(w, h);
+    v_.resize(w, h);
+    if (li + 1 < levels_.size()) {
+      // Coarser flow, bilinearly resampled (horizontal, then vertical, as cv::resize) and
+      // scaled to this level's pixels.
+      const LinearTaps& xt = lv.flow_x;
+      const LinearTaps& yt = lv.flow_y;
+      float* r0 = resample_row_[0].data();
+      float* r1 = resample_row_[1].data();
+      for (int pl = 0; pl < 2; ++pl) {
+        const Plane& src = pl == 0 ? pu_ : pv_;
+        Plane& d = pl == 0 ? u_ : v_;
+        auto hrow = [&](int sy, float* o) {
+          const float* sr = src.row(sy);
+          for (int x = 0; x < w; ++x) {
+            const int sx = xt.index[static_cast<size_t>(x)];
+            const float f = xt.frac[static_cast<size_t>(x)];
+            o[x] = f == 0.0f ? sr[sx] : sr[sx] * (1.0f - f) + sr[sx + 1] * f;
+          }
+        };
+        for (int y = 0; y < h; ++y) {
+          const int sy = yt.index[static_cast<size_t>(y)];
+          const float f = yt.frac[static_cast<size_t>(y)];
+          hrow(sy, r0);
+          float* o = d.row(y);
+          if (f == 0.0f) {
+            for (int x = 0; x < w; ++x) o[x] = r0[x] * up;
+          } else {
+            hrow(sy + 1, r1);
+            for (int x = 0; x < w; ++x) o[x] = (r0[x] * (1.0f - f) + r1[x] * f) * up;
+          }
+        }
+      }
+    } else if (p.use_initial_flow) {
+      // Area-average the given full-resolution flow down to this level, scaled.
+      const double fx = static_cast<double>(W) / w, fy = static_cast<double>(H) / h;
+      for (int pl = 0; pl < 2; ++pl) {
+        const FloatPlane& src = pl == 0 ? u : v;
+        Plane& d = pl == 0 ? u_ : v_;
+        for (int y = 0; y < h; ++y)
+          for (int x = 0; x < w; ++x) {
+            const double x0 = x * fx, x1 = (x + 1) * fx, y0 = y * fy, y1 = (y + 1) * fy;
+            double acc = 0;
+            for (int sy = static_cast<int>(y0); sy < std::min(H, static_cast<int>(std::ceil(y1))); ++sy) {
+              const double wy = std::min<double>(sy + 1, y1) - std::max<double>(sy, y0);
+              for (int sx = static_cast<int>(x0); sx < std::min(W, static_cast<int>(std::ceil(x1))); ++sx) {
+                const double wx = std::min<double>(sx + 1, x1) - std::max<double>(sx, x0);
+                acc += wx * wy * src.row(sy)[sx];
+              }
+            }
+            d.row(y)[x] = static_cast<float>(acc / (fx * fy)) * static_cast<float>(lv.scale);
+          }
+      }
+    } else {
+      std::fill(u_.begin(), u_.begin() + static_cast<ptrdiff_t>(w) * h, 0.0f);
+      std::fill(v_.begin(), v_.begin() + static_cast<ptrdiff_t>(w) * h, 0.0f);
+    }
+    r0_ = &level_r_[prev_slot_][5 * li];
+    r1_ = &level_r_[1 - prev_slot_][5 * li];
+    update_matrices();
+    for (int it = 0; it < p.iterations; ++it) {
+      window_and_solve(m, p.gaussian_window ? 1.0f : box_scale, p.gaussian_window ? window_.data() : nullptr);
+      if (it < p.iterations - 1) update_matrices();
+    }
+    std::swap(u_, pu_);
+    std::swap(v_, pv_);
+  }
+  for (int y = 0; y < H; ++y) {
+    std::memcpy(u.row(y), pu_.row(y), static_cast<size_t>(W) * sizeof(float));
+    std::memcpy(v.row(y), pv_.row(y), static_cast<size_t>(W) * sizeof(float));
+  }
+  // The next frame of this call is the previous frame of a following compute_next.
+  prev_slot_ = 1 - prev_slot_;
+  have_prev_ = true;
+  stream_w_ = W;
+  stream_h_ = H;
+}
+
+}  // namespace irtrack

@@ -1,0 +1,129 @@
+// Dense optical flow by Farneback's polynomial expansion, written here (no OpenCV), following
+// the algorithm of OpenCV's calcOpticalFlowFarneback (4.x CPU path) step by step:
+//  * level count reduced while the coarsest level stays >= 32 px on both sides;
+//  * level k: the full-resolution image blurred with a Gaussian (sigma = (1/scale - 1) / 2,
+//    size round(5 sigma) | 1, at least 3; reflect-101 borders) and resampled bilinearly to
+//    round(W*scale) x round(H*scale) (only the samples the resize reads are computed);
+//  * polynomial expansion (poly_n, poly_sigma) into 5 coefficient planes;
+//  * the flow of the coarser level resampled and scaled by 1/pyr_scale (or the initial flow,
+//    area-resampled, with use_initial_flow; else zero);
+//  * `iterations` rounds of: window average (box, or Gaussian with gaussian_window) of the
+//    motion matrices, 2x2 solve, matrix update with the new flow.
+// Differences that keep results within the tests' tolerance of OpenCV but are faster and
+// ISA-independent: separable blurs run vertical-then-horizontal, window sums are direct (not
+// running) float sums, and the horizontal expansion and the solve are in float32. All ISAs
+// and all thread counts give bit-identical flow.
+#pragma once
+
+#include <vector>
+
+#include "kernels/common/plane.h"
+#include "kernels/common/thread_pool.h"
+#include "kernels/flow/farneback_rows.h"
+#include "kernels/flow/farneback_setup.h"
+
+namespace irtrack {
+
+struct FarnebackParams {
+  double pyr_scale = 0.5;
+  int levels = 5;
+  int winsize = 9;
+  int iterations = 5;
+  int poly_n = 5;
+  double poly_sigma = 1.1;
+  bool gaussian_window = false;   // OPTFLOW_FARNEBACK_GAUSSIAN
+  bool use_initial_flow = false;  // OPTFLOW_USE_INITIAL_FLOW: u, v hold the initial flow
+};
+
+using FloatPlane = PlaneView<float>;
+
+class FarnebackFlow {
+ public:
+  // Flow from `prev` to `next` (same size, >= 16x16) into u (x) and v (y), full size.
+  Status compute(ConstPlane8 prev, ConstPlane8 next, const FarnebackParams& params, FloatPlane u,
+                 FloatPlane v);
+  // Streaming use (a video): the flow from the previous frame — the `next` of the last
+  // compute/compute_next, or the frame given to push_frame — to `next`. The previous frame's
+  // pyramid and expansion are kept, so each frame is expanded once; results are identical
+  // to compute(previous, next).
+  Status compute_next(ConstPlane8 next, const FarnebackParams& params, FloatPlane u, FloatPlane v);
+  Status push_frame(ConstPlane8 frame, const FarnebackParams& params);
+  void set_rows(const FarnebackRowTable* rows) { rows_ = rows; }
+  void set_thread_pool(ThreadPool* pool) { pool_ = pool; }
+
+  // The pyramid sizes compute() will use for a W x H input (for tests and tools).
+  static int level_count(int width, int height, const FarnebackParams& params);
+
+ private:
+  // A float plane with kPad readable floats before and after it: the vector matrix update
+  // loads a few columns beyond a row's ends (values it then discards).
+  struct Plane {
+    static constexpr size_t kPad = 64;
+    std::vector<float> data;
+    int w = 0, h = 0;
+    void resize(int nw, int nh) {
+      w = nw;
+      h = nh;
+      if (data.size() < static_cast<size_t>(nw) * nh + 2 * kPad) data.resize(static_cast<size_t>(nw) * nh + 2 * kPad);
+    }
+    float* begin() { return data.data() + kPad; }
+    float* row(int y) { return begin() + static_cast<ptrdiff_t>(y) * w; }
+    const float* row(int y) const { return data.data() + kPad + static_cast<ptrdiff_t>(y) * w; }
+  };
+  // Per-thread scratch rows.
+  struct Scratch {
+    std::vector<float> a, b, c, d, ext[5];
+    std::vector<const float*> ptrs;
+  };
+
+  // fn(row_begin, row_end, scratch) over contiguous row chunks, one per thread.
+  template <class F>
+  void parallel_rows(int rows, const F& fn);
+  // Everything about one pyramid level that depends only on sizes and parameters, computed
+  // once per input size (so a steady stream of frames allocates nothing).
+  struct Level {
+    int w = 0, h = 0;
+    double scale = 1;
+    std::vector<float> blur;         // half Gaussian kernel applied before resampling
+    LinearTaps image_x, image_y;     // full-resolution image -> this level
+    LinearTaps flow_x, flow_y;       // next coarser level's flow -> this level
+  };
+  // Returns true when the level setup changed (cached expansions are then stale).
+  bool prepare_levels(int width, int height, const FarnebackParams& params);
+  Status check_call(ConstPlane8 next, const FarnebackParams& params, FloatPlane u, FloatPlane v);
+  void setup(const FarnebackParams& params, int width, int height);
+  void expand_frame(ConstPlane8 frame, int slot);
+  void solve_levels(const FarnebackParams& params, FloatPlane u, FloatPlane v);
+  void build_level_image(const Plane& full, const Level& level, Plane* out);
+  void poly_expand(const Plane& img, Plane* r);
+  void update_matrix_row(int y);
+  void update_matrices();
+  void window_and_solve(int m, float scale, const float* kernel);
+
+  const FarnebackRowTable* rows_ = nullptr;
+  const FarnebackRowTable* t_ = nullptr;  // resolved for the current call
+  ThreadPool* pool_ = nullptr;
+  std::vector<Scratch> scratch_;
+  Plane full_;             // the frame being expanded, as float
+  Plane level_img_;        // one image at the current level
+  // Polynomial coefficients, 5 planes per level, of two frames: slot prev_slot_ holds the
+  // previous frame, the other slot the next one.
+  std::vector<Plane> level_r_[2];
+  int prev_slot_ = 0;
+  bool have_prev_ = false;
+  int stream_w_ = 0, stream_h_ = 0;
+  const Plane* r0_ = nullptr;  // the current level's planes of each frame
+  const Plane* r1_ = nullptr;
+  Plane m_[5];             // motion matrices
+  Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
+  std::vector<Level> levels_;  // [0] full resolution ... [back] coarsest
+  double level_key_[6] = {-1, -1, -1, -1, -1, -1};
+  std::vector<float> window_;  // Gaussian window weights (gaussian_window only)
+  std::vector<float> resample_row_[2];
+  std::vector<float> poly_g_, poly_xg_, poly_xxg_;
+  double poly_ig_[4] = {0, 0, 0, 0};
+  int poly_n_ = 0;
+  double poly_sigma_ = -1;
+};
+
+}  // namespace irtrack

@@ -1,0 +1,256 @@
+// Row kernels of the Farneback flow (kernels/flow/farneback.h holds the algorithm and its
+// provenance). Planes are float32, planar; each entry processes one output row of n pixels.
+// Every SIMD variant vectorises across pixels and keeps, per pixel, the scalar reference's
+// order of operations (plain multiply and add, no contraction), so all ISAs give the same bits.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "kernels/common/isa.h"
+
+namespace irtrack {
+
+// Inputs of one FarnebackUpdateMatrices row.
+struct FlowMatricesRow {
+  const float* r0[5];     // R of the first image, this row, 5 coefficient planes
+  const float* r1[5];     // R of the second image, plane bases (row 0)
+  ptrdiff_t r1_stride;    // elements between R1 rows
+  const float* u;         // flow of this row (x and y components)
+  const float* v;
+  float* m[5];            // output: G11, G12, G22, h1, h2 of this row
+  int width, height, y;
+};
+
+struct FarnebackRowTable {
+  // out[x] = k[0]*c[x] + sum_{i=1..r} k[i]*(rows[r-i][x] + rows[r+i][x]), c = rows[r].
+  void (*sym_vertical)(const float* const* rows, const float* k, int r, float* out, int n);
+  // The same along the row on an extended input (e[-r .. n+r) readable).
+  void (*sym_horizontal)(const float* e, const float* k, int r, float* out, int n);
+  // Polynomial expansion, vertical part: rows[0..2pn] around the centre rows[pn];
+  // t0 = sum g*(up+down), t1 = sum xg*(down-up), t2 = sum xxg*(up+down) (OpenCV's order).
+  void (*poly_vertical)(const float* const* rows, const float* g, const float* xg, const float* xxg,
+                        int pn, float* t0, float* t1, float* t2, int n);
+  // Polynomial expansion, horizontal part on extended t rows; writes the 5 coefficient
+  // planes in OpenCV's order (r3, r2, x^2+, y^2+, xy) scaled by the inverse Gram terms
+  // (float32 sums, float64 accumulation, as OpenCV).
+  void (*poly_horizontal)(const float* t0, const float* t1, const float* t2, const float* g,
+                          const float* xg, const float* xxg, int pn, const double ig[4],
+                          float* const out[5], int n);
+  // FarnebackUpdateMatrices for one row (border attenuation included).
+  void (*update_matrices)(const FlowMatricesRow& row);
+  // Vertical window sum of 5 planes: out[p][x] = sum_j rows[p*(2m+1) + j][x], j = 0..2m in
+  // order (rows holds 5 x (2m+1) row pointers).
+  void (*box_vertical)(const float* const* rows, int m, float* const out[5], int n);
+  // Slides a vertical box sum down one row: vsum[p][x] = vsum[p][x] + (add[p][x] - sub[p][x]).
+  void (*box_slide)(float* const vsum[5], const float* const add[5], const float* const sub[5], int n);
+  // Horizontal window (box when k is null, else symmetric weights k) over 5 extended rows,
+  // then the 2x2 solve: u = (g11*h2 - g12*h1)*idet, v = (g22*h1 - g12*h2)*idet with
+  // idet = 1 / (g11*g22 - g12^2 + 1e-3), after scaling the sums by `scale`.
+  void (*window_solve)(const float* const e[5], const float* k, int m, float scale, float* u,
+                       float* v, int n);
+  // Running min and max over a row (updates *lo, *hi).
+  void (*minmax)(const float* src, int n, float* lo, float* hi);
+  // dst = trunc(clamp(src * a + b, 0, 255)) in float32 (no contraction): the uint8 map of a
+  // min-max normalised flow component.
+  void (*scale_to_u8)(const float* src, uint8_t* dst, int n, float a, float b);
+};
+
+const FarnebackRowTable& farneback_rows_reference();
+const FarnebackRowTable& farneback_rows_for(Isa isa);
+inline const FarnebackRowTable& farneback_rows() { return farneback_rows_for(active_isa()); }
+
+// ---- Scalar definitions (the reference; SIMD tails call them too). ----
+namespace farneback_scalar {
+
+// Border attenuation of FarnebackUpdateMatrices (the 5 outermost pixels).
+constexpr int kBorder = 5;
+constexpr float kBorderWeight[kBorder] = {0.14f, 0.14f, 0.4472f, 0.4472f, 0.4472f};
+
+inline void sym_vertical(const float* const* rows, const float* k, int r, float* out, int begin, int end) {
+  for (int x = begin; x < end; ++x) {
+    float s = rows[r][x] * k[0];
+    for (int i = 1; i <= r; ++i) s = s + (rows[r - i][x] + rows[r + i][x]) * k[i];
+    out[x] = s;
+  }
+}
+
+inline void sym_horizontal(const float* e, const float* k, int r, float* out, int begin, int end) {
+  for (int x = begin; x < end; ++x) {
+    float s = e[x] * k[0];
+    for (int i = 1; i <= r; ++i) s = s + (e[x - i] + e[x + i]) * k[i];
+    out[x] = s;
+  }
+}
+
+inline void poly_vertical(const float* const* rows, const float* g, const float* xg, const float* xxg,
+                          int pn, float* t0, float* t1, float* t2, int begin, int end) {
+  for (int x = begin; x < end; ++x) {
+    float a = rows[pn][x] * g[0], b = 0.0f, c = 0.0f;
+    for (int k = 1; k <= pn; ++k) {
+      const float up = rows[pn - k][x], down = rows[pn + k][x];
+      const float p = up + down;
+      a = a + g[k] * p;
+      b = b + xg[k] * (down - up);
+      c = c + xxg[k] * p;
+    }
+    t0[x] = a;
+    t1[x] = b;
+    t2[x] = c;
+  }
+}
+
+// OpenCV's FarnebackPolyExp horizontal pass, including its mix of precisions: sums,
+// differences and their products with the weights in float32, the six accumulators and the
+// final scaling by the inverse Gram terms in float64. The mix matters: along image structure
+// that is constant in one direction, coefficients that are 0 in exact arithmetic come out as
+// rounding residue (~1e-7), which the flow solve then amplifies, so the residue must be the
+// same residue OpenCV produces for flows to agree there.
+inline void poly_horizontal(const float* t0, const float* t1, const float* t2, const float* g,
+                            const float* xg, const float* xxg, int pn, const double ig[4],
+                            float* const out[5], int begin, int end) {
+  for (int x = begin; x < end; ++x) {
+    double b1 = t0[x] * g[0], b2 = 0, b3 = t1[x] * g[0], b4 = 0, b5 = t2[x] * g[0], b6 = 0;
+    for (int k = 1; k <= pn; ++k) {
+      const double tg = t0[x + k] + t0[x - k];
+      b1 = b1 + tg * static_cast<double>(g[k]);
+      b4 = b4 + tg * static_cast<double>(xxg[k]);
+      b2 = b2 + static_cast<double>((t0[x + k] - t0[x - k]) * xg[k]);
+      b3 = b3 + static_cast<double>((t1[x + k] + t1[x - k]) * g[k]);
+      b6 = b6 + static_cast<double>((t1[x + k] - t1[x - k]) * xg[k]);
+      b5 = b5 + static_cast<double>((t2[x + k] + t2[x - k]) * g[k]);
+    }
+    // ig = {ig11, ig03, ig33, ig55}
+    out[0][x] = static_cast<float>(b3 * ig[0]);
+    out[1][x] = static_cast<float>(b2 * ig[0]);
+    out[2][x] = static_cast<float>(b1 * ig[1] + b5 * ig[2]);
+    out[3][x] = static_cast<float>(b1 * ig[1] + b4 * ig[2]);
+    out[4][x] = static_cast<float>(b6 * ig[3]);
+  }
+}
+
+// One pixel of FarnebackUpdateMatrices; `scale` is the border attenuation (1 inside).
+inline void update_matrices_pixel(const FlowMatricesRow& a, int x, float scale) {
+  const float dx = a.u[x], dy = a.v[x];
+  float fx = static_cast<float>(x) + dx, fy = static_cast<float>(a.y) + dy;
+  const int x1 = static_cast<int>(std::floor(fx)), y1 = static_cast<int>(std::floor(fy));
+  fx -= static_cast<float>(x1);
+  fy -= static_cast<float>(y1);
+  float r2, r3, r4, r5, r6;
+  if (static_cast<unsigned>(x1) < static_cast<unsigned>(a.width - 1) &&
+      static_cast<unsigned>(y1) < static_cast<unsigned>(a.height - 1)) {
+    const float a00 = (1.0f - fx) * (1.0f - fy), a01 = fx * (1.0f - fy), a10 = (1.0f - fx) * fy,
+                a11 = fx * fy;
+    const ptrdiff_t o = static_cast<ptrdiff_t>(y1) * a.r1_stride + x1, os = a.r1_stride;
+    float r[5];
+    for (int p = 0; p < 5; ++p) {
+      const float* b = a.r1[p] + o;
+      r[p] = a00 * b[0] + a01 * b[1] + a10 * b[os] + a11 * b[os + 1];
+    }
+    r2 = r[0];
+    r3 = r[1];
+    r4 = (a.r0[2][x] + r[2]) * 0.5f;
+    r5 = (a.r0[3][x] + r[3]) * 0.5f;
+    r6 = (a.r0[4][x] + r[4]) * 0.25f;
+  } else {
+    r2 = r3 = 0.0f;
+    r4 = a.r0[2][x];
+    r5 = a.r0[3][x];
+    r6 = a.r0[4][x] * 0.5f;
+  }
+  r2 = (a.r0[0][x] - r2) * 0.5f;
+  r3 = (a.r0[1][x] - r3) * 0.5f;
+  r2 = r2 + (r4 * dy + r6 * dx);
+  r3 = r3 + (r6 * dy + r5 * dx);
+  r2 = r2 * scale;
+  r3 = r3 * scale;
+  r4 = r4 * scale;
+  r5 = r5 * scale;
+  r6 = r6 * scale;
+  a.m[0][x] = r4 * r4 + r6 * r6;
+  a.m[1][x] = (r4 + r5) * r6;
+  a.m[2][x] = r5 * r5 + r6 * r6;
+  a.m[3][x] = r4 * r2 + r6 * r3;
+  a.m[4][x] = r6 * r2 + r5 * r3;
+}
+
+// Attenuation of pixel (x, y): product of the per-axis border weights (1 inside).
+inline float border_scale(int x, int y, int width, int height) {
+  float s = 1.0f;
+  if (x < kBorder) s = s * kBorderWeight[x];
+  if (x >= width - kBorder) s = s * kBorderWeight[width - x - 1];
+  if (y < kBorder) s = s * kBorderWeight[y];
+  if (y >= height - kBorder) s = s * kBorderWeight[height - y - 1];
+  return s;
+}
+
+inline void update_matrices(const FlowMatricesRow& a, int begin, int end) {
+  for (int x = begin; x < end; ++x) update_matrices_pixel(a, x, border_scale(x, a.y, a.width, a.height));
+}
+
+inline void box_vertical(const float* const* rows, int m, float* const out[5], int begin, int end) {
+  const int taps = 2 * m + 1;
+  for (int p = 0; p < 5; ++p) {
+    const float* const* r = rows + p * taps;
+    float* o = out[p];
+    for (int x = begin; x < end; ++x) {
+      float s = r[0][x];
+      for (int j = 1; j < taps; ++j) s = s + r[j][x];
+      o[x] = s;
+    }
+  }
+}
+
+inline void box_slide(float* const vsum[5], const float* const add[5], const float* const sub[5],
+                      int begin, int end) {
+  for (int p = 0; p < 5; ++p)
+    for (int x = begin; x < end; ++x) vsum[p][x] = vsum[p][x] + (add[p][x] - sub[p][x]);
+}
+
+inline float window_sum(const float* e, const float* k, int m, int x) {
+  if (k == nullptr) {
+    float s = e[x - m];
+    for (int j = -m + 1; j <= m; ++j) s = s + e[x + j];
+    return s;
+  }
+  float s = e[x] * k[0];
+  for (int i = 1; i <= m; ++i) s = s + (e[x - i] + e[x + i]) * k[i];
+  return s;
+}
+
+inline void solve_pixel(float g11, float g12, float g22, float h1, float h2, float* u, float* v) {
+  const float idet = 1.0f / (g11 * g22 - g12 * g12 + 1e-3f);
+  *u = (g11 * h2 - g12 * h1) * idet;
+  *v = (g22 * h1 - g12 * h2) * idet;
+}
+
+inline void window_solve(const float* const e[5], const float* k, int m, float scale, float* u,
+                         float* v, int begin, int end) {
+  for (int x = begin; x < end; ++x) {
+    const float g11 = window_sum(e[0], k, m, x) * scale, g12 = window_sum(e[1], k, m, x) * scale,
+                g22 = window_sum(e[2], k, m, x) * scale, h1 = window_sum(e[3], k, m, x) * scale,
+                h2 = window_sum(e[4], k, m, x) * scale;
+    solve_pixel(g11, g12, g22, h1, h2, u + x, v + x);
+  }
+}
+
+inline void minmax(const float* src, int begin, int end, float* lo, float* hi) {
+  for (int x = begin; x < end; ++x) {
+    *lo = std::fmin(*lo, src[x]);
+    *hi = std::fmax(*hi, src[x]);
+  }
+}
+
+inline uint8_t scale_to_u8_pixel(float v, float a, float b) {
+  float f = v * a + b;
+  f = f < 0.0f ? 0.0f : (f > 255.0f ? 255.0f : f);
+  return static_cast<uint8_t>(static_cast<int32_t>(f));
+}
+
+inline void scale_to_u8(const float* src, uint8_t* dst, int begin, int end, float a, float b) {
+  for (int x = begin; x < end; ++x) dst[x] = scale_to_u8_pixel(src[x], a, b);
+}
+
+}  // namespace farneback_scalar
+}  // namespace irtrack

@@ -1,0 +1,315 @@
+// Farneback row kernels with xsimd, compiled once per ISA (IRTRACK_ARCH). Each vector lane is
+// one pixel and runs the scalar reference's operations in the same order (plain mul/add,
+// IEEE division), so every ISA reproduces the reference bit for bit; tails call the scalar
+// definitions directly.
+#include <algorithm>
+#include <type_traits>
+
+#include <xsimd/xsimd.hpp>
+
+#include "kernels/common/simd_convert.h"
+#include "kernels/flow/farneback_rows.h"
+
+namespace irtrack {
+namespace {
+
+namespace fs = farneback_scalar;
+using Arch = IRTRACK_ARCH;
+using fv = xsimd::batch<float, Arch>;
+using iv = xsimd::batch<int32_t, Arch>;
+constexpr int kL = static_cast<int>(fv::size);
+
+inline fv ld(const float* p) { return fv::load_unaligned(p); }
+
+// xsimd 8.1 emulates gathers lane by lane; where the ISA has a gather instruction it is used
+// directly (a template, so only the branch of this file's ISA is ever instantiated).
+template <class A>
+inline xsimd::batch<float, A> gather_f32(const float* base, const xsimd::batch<int32_t, A>& idx) {
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
+    return _mm512_i32gather_ps(idx, base, 4);
+  } else if constexpr (std::is_base_of<xsimd::avx2, A>::value) {
+    return _mm256_i32gather_ps(base, idx, 4);
+  } else
+#endif
+  {
+    return xsimd::batch<float, A>::gather(base, idx);
+  }
+}
+
+void sym_vertical(const float* const* rows, const float* k, int r, float* out, int n) {
+  int x = 0;
+  for (; x + kL <= n; x += kL) {
+    fv s = ld(rows[r] + x) * fv(k[0]);
+    for (int i = 1; i <= r; ++i) s = s + (ld(rows[r - i] + x) + ld(rows[r + i] + x)) * fv(k[i]);
+    s.store_unaligned(out + x);
+  }
+  fs::sym_vertical(rows, k, r, out, x, n);
+}
+
+void sym_horizontal(const float* e, const float* k, int r, float* out, int n) {
+  int x = 0;
+  for (; x + kL <= n; x += kL) {
+    fv s = ld(e + x) * fv(k[0]);
+    for (int i = 1; i <= r; ++i) s = s + (ld(e + x - i) + ld(e + x + i)) * fv(k[i]);
+    s.store_unaligned(out + x);
+  }
+  fs::sym_horizontal(e, k, r, out, x, n);
+}
+
+void poly_vertical(const float* const* rows, const float* g, const float* xg, const float* xxg, int pn,
+                   float* t0, float* t1, float* t2, int n) {
+  int x = 0;
+  for (; x + kL <= n; x += kL) {
+    fv a = ld(rows[pn] + x) * fv(g[0]), b(0.0f), c(0.0f);
+    for (int k = 1; k <= pn; ++k) {
+      const fv up = ld(rows[pn - k] + x), down = ld(rows[pn + k] + x);
+      const fv p = up + down;
+      a = a + fv(g[k]) * p;
+      b = b + fv(xg[k]) * (down - up);
+      c = c + fv(xxg[k]) * p;
+    }
+    a.store_unaligned(t0 + x);
+    b.store_unaligned(t1 + x);
+    c.store_unaligned(t2 + x);
+  }
+  fs::poly_vertical(rows, g, xg, xxg, pn, t0, t1, t2, x, n);
+}
+
+void poly_horizontal(const float* t0, const float* t1, const float* t2, const float* g, const float* xg,
+                     const float* xxg, int pn, const double ig[4], float* const out[5], int n) {
+  using dv = xsimd::batch<double, Arch>;
+  int x = 0;
+  const fv g0(g[0]);
+  // Float work as in the reference, widened to two double halves before each accumulation.
+  auto split = [](const fv& f, dv* lo, dv* hi) { simd::to_double_halves<Arch>(f, lo, hi); };
+  for (; x + kL <= n; x += kL) {
+    dv b1l, b1h, b3l, b3h, b5l, b5h, lo, hi;
+    split(ld(t0 + x) * g0, &b1l, &b1h);
+    split(ld(t1 + x) * g0, &b3l, &b3h);
+    split(ld(t2 + x) * g0, &b5l, &b5h);
+    dv b2l(0.0), b2h(0.0), b4l(0.0), b4h(0.0), b6l(0.0), b6h(0.0);
+    for (int k = 1; k <= pn; ++k) {
+      const fv gk(g[k]), xgk(xg[k]);
+      const dv gkd(static_cast<double>(g[k])), xxgkd(static_cast<double>(xxg[k]));
+      const fv a0p = ld(t0 + x + k), a0m = ld(t0 + x - k);
+      dv tgl, tgh;
+      split(a0p + a0m, &tgl, &tgh);
+      b1l = b1l + tgl * gkd;
+      b1h = b1h + tgh * gkd;
+      b4l = b4l + tgl * xxgkd;
+      b4h = b4h + tgh * xxgkd;
+      split((a0p - a0m) * xgk, &lo, &hi);
+      b2l = b2l + lo;
+      b2h = b2h + hi;
+      const fv a1p = ld(t1 + x + k), a1m = ld(t1 + x - k);
+      split((a1p + a1m) * gk, &lo, &hi);
+      b3l = b3l + lo;
+      b3h = b3h + hi;
+      split((a1p - a1m) * xgk, &lo, &hi);
+      b6l = b6l + lo;
+      b6h = b6h + hi;
+      split((ld(t2 + x + k) + ld(t2 + x - k)) * gk, &lo, &hi);
+      b5l = b5l + lo;
+      b5h = b5h + hi;
+    }
+    const dv ig11(ig[0]), ig03(ig[1]), ig33(ig[2]), ig55(ig[3]);
+    simd::from_double_halves<Arch>(b3l * ig11, b3h * ig11).store_unaligned(out[0] + x);
+    simd::from_double_halves<Arch>(b2l * ig11, b2h * ig11).store_unaligned(out[1] + x);
+    simd::from_double_halves<Arch>(b1l * ig03 + b5l * ig33, b1h * ig03 + b5h * ig33).store_unaligned(out[2] + x);
+    simd::from_double_halves<Arch>(b1l * ig03 + b4l * ig33, b1h * ig03 + b4h * ig33).store_unaligned(out[3] + x);
+    simd::from_double_halves<Arch>(b6l * ig55, b6h * ig55).store_unaligned(out[4] + x);
+  }
+  fs::poly_horizontal(t0, t1, t2, g, xg, xxg, pn, ig, out, x, n);
+}
+
+void update_matrices(const FlowMatricesRow& a) {
+  const int w = a.width;
+  // Attenuation: one value per row away from the side borders; per lane (from the scalar
+  // border_scale) in the vectors that overlap the 5-pixel side borders.
+  const float row_scale = fs::border_scale(std::min(fs::kBorder, w - 1), a.y, w, a.height);
+  alignas(64) float lane_scale[kL];
+  alignas(64) int32_t lane_idx[kL];
+  for (int i = 0; i < kL; ++i) lane_idx[i] = i;
+  const iv lanes = iv::load_aligned(lane_idx);
+  const iv wm1(w - 1), hm1(a.height - 1), zero(0), stride(static_cast<int32_t>(a.r1_stride));
+  const fv one(1.0f), half(0.5f), quarter(0.25f), fzero(0.0f), fy_row(static_cast<float>(a.y));
+  const fv fwm1(static_cast<float>(w - 1)), fhm1(static_cast<float>(a.height - 1));
+  int x = 0;
+  for (; x + kL <= w; x += kL) {
+    fv scale(row_scale);
+    if (x < fs::kBorder || x + kL > w - fs::kBorder) {
+      for (int i = 0; i < kL; ++i) lane_scale[i] = fs::border_scale(x + i, a.y, w, a.height);
+      scale = fv::load_aligned(lane_scale);
+    }
+    const fv dx = ld(a.u + x), dy = ld(a.v + x);
+    fv fx = xsimd::batch_cast<float>(lanes + iv(x)) + dx, fy = fy_row + dy;
+    const fv flx = xsimd::floor(fx), fly = xsimd::floor(fy);
+    const iv x1 = xsimd::batch_cast<int32_t>(flx), y1 = xsimd::batch_cast<int32_t>(fly);
+    fx = fx - xsimd::batch_cast<float>(x1);
+    fy = fy - xsimd::batch_cast<float>(y1);
+    const auto inside = (flx >= fzero) && (flx < fwm1) && (fly >= fzero) && (fly < fhm1);
+    const fv a00 = (one - fx) * (one - fy), a01 = fx * (one - fy), a10 = (one - fx) * fy, a11 = fx * fy;
+    fv r[5];
+    // Integer displacements (floor(dx), floor(dy)) of the lanes: when every lane is inside
+    // and they span at most 1 px per axis — the common case of smooth flow — the 2x2 taps of
+    // all lanes lie in a 3x3 block of contiguous loads, and each lane picks its taps with
+    // selects. Otherwise (and always where it pays) the taps are gathered. Either way every
+    // lane reads the same four values the scalar code reads.
+    const fv ox = flx - xsimd::batch_cast<float>(lanes + iv(x)), oy = fly - fy_row;
+    // Lane 0's displacement c; the span is <= 1 iff every lane is in {c-1, c} or {c, c+1}.
+    const float cx = ox.get(0), cy = oy.get(0);
+    const bool below_x = xsimd::any(ox < fv(cx)), above_x = xsimd::any(ox > fv(cx));
+    const bool below_y = xsimd::any(oy < fv(cy)), above_y = xsimd::any(oy > fv(cy));
+    const bool narrow = !(below_x && above_x) && !(below_y && above_y) &&
+                        xsimd::all(xsimd::abs(ox - fv(cx)) <= one) && xsimd::all(xsimd::abs(oy - fv(cy)) <= one);
+    if (narrow && xsimd::all(inside)) {
+      const float min_x = below_x ? cx - 1.0f : cx, min_y = below_y ? cy - 1.0f : cy;
+      const float max_y = above_y ? cy + 1.0f : cy;
+      const auto sx = ox > fv(min_x);  // lane takes column +1
+      const auto sy = oy > fv(min_y);  // lane takes row +1
+      const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) + static_cast<ptrdiff_t>(min_y)) * a.r1_stride +
+                             x + static_cast<ptrdiff_t>(min_x);
+      const bool three_rows = max_y > min_y;
+      for (int p = 0; p < 5; ++p) {
+        const float* ra = a.r1[p] + base;
+        const float* rb = ra + a.r1_stride;
+        const fv a0 = ld(ra), a1 = ld(ra + 1), a2 = ld(ra + 2);
+        const fv b0 = ld(rb), b1 = ld(rb + 1), b2 = ld(rb + 2);
+        const fv ta0 = xsimd::select(sx, a1, a0), ta1 = xsimd::select(sx, a2, a1);
+        const fv tb0 = xsimd::select(sx, b1, b0), tb1 = xsimd::select(sx, b2, b1);
+        fv tc0 = tb0, tc1 = tb1;
+        if (three_rows) {
+          const float* rc = rb + a.r1_stride;
+          const fv c0 = ld(rc), c1 = ld(rc + 1), c2 = ld(rc + 2);
+          tc0 = xsimd::select(sx, c1, c0);
+          tc1 = xsimd::select(sx, c2, c1);
+        }
+        const fv v00 = xsimd::select(sy, tb0, ta0), v01 = xsimd::select(sy, tb1, ta1);
+        const fv v10 = xsimd::select(sy, tc0, tb0), v11 = xsimd::select(sy, tc1, tb1);
+        r[p] = a00 * v00 + a01 * v01 + a10 * v10 + a11 * v11;
+      }
+    } else {
+      // The inside test on the ints picks a safe gather index; out-of-range floors saturate
+      // to INT_MIN in the conversion, so it agrees with the test on the floats.
+      const auto inside_i = (x1 >= zero) && (x1 < wm1) && (y1 >= zero) && (y1 < hm1);
+      const iv o = xsimd::select(inside_i, y1 * stride + x1, zero);
+      for (int p = 0; p < 5; ++p) {
+        const float* b = a.r1[p];
+        const fv v00 = gather_f32<Arch>(b, o), v01 = gather_f32<Arch>(b + 1, o);
+        const fv v10 = gather_f32<Arch>(b + a.r1_stride, o), v11 = gather_f32<Arch>(b + a.r1_stride + 1, o);
+        r[p] = a00 * v00 + a01 * v01 + a10 * v10 + a11 * v11;
+      }
+    }
+    const fv q2 = ld(a.r0[2] + x), q3 = ld(a.r0[3] + x), q4 = ld(a.r0[4] + x);
+    fv r2 = xsimd::select(inside, r[0], fzero);
+    fv r3 = xsimd::select(inside, r[1], fzero);
+    fv r4 = xsimd::select(inside, (q2 + r[2]) * half, q2);
+    fv r5 = xsimd::select(inside, (q3 + r[3]) * half, q3);
+    fv r6 = xsimd::select(inside, (q4 + r[4]) * quarter, q4 * half);
+    r2 = (ld(a.r0[0] + x) - r2) * half;
+    r3 = (ld(a.r0[1] + x) - r3) * half;
+    r2 = r2 + (r4 * dy + r6 * dx);
+    r3 = r3 + (r6 * dy + r5 * dx);
+    r2 = r2 * scale;
+    r3 = r3 * scale;
+    r4 = r4 * scale;
+    r5 = r5 * scale;
+    r6 = r6 * scale;
+    (r4 * r4 + r6 * r6).store_unaligned(a.m[0] + x);
+    ((r4 + r5) * r6).store_unaligned(a.m[1] + x);
+    (r5 * r5 + r6 * r6).store_unaligned(a.m[2] + x);
+    (r4 * r2 + r6 * r3).store_unaligned(a.m[3] + x);
+    (r6 * r2 + r5 * r3).store_unaligned(a.m[4] + x);
+  }
+  fs::update_matrices(a, x, w);
+}
+
+void box_vertical(const float* const* rows, int m, float* const out[5], int n) {
+  const int taps = 2 * m + 1;
+  int x = 0;
+  for (; x + kL <= n; x += kL)
+    for (int p = 0; p < 5; ++p) {
+      const float* const* r = rows + p * taps;
+      fv s = ld(r[0] + x);
+      for (int j = 1; j < taps; ++j) s = s + ld(r[j] + x);
+      s.store_unaligned(out[p] + x);
+    }
+  fs::box_vertical(rows, m, out, x, n);
+}
+
+void box_slide(float* const vsum[5], const float* const add[5], const float* const sub[5], int n) {
+  int x = 0;
+  for (; x + kL <= n; x += kL)
+    for (int p = 0; p < 5; ++p)
+      (ld(vsum[p] + x) + (ld(add[p] + x) - ld(sub[p] + x))).store_unaligned(vsum[p] + x);
+  fs::box_slide(vsum, add, sub, x, n);
+}
+
+inline fv window_sum(const float* e, const float* k, int m, int x) {
+  if (k == nullptr) {
+    fv s = ld(e + x - m);
+    for (int j = -m + 1; j <= m; ++j) s = s + ld(e + x + j);
+    return s;
+  }
+  fv s = ld(e + x) * fv(k[0]);
+  for (int i = 1; i <= m; ++i) s = s + (ld(e + x - i) + ld(e + x + i)) * fv(k[i]);
+  return s;
+}
+
+void window_solve(const float* const e[5], const float* k, int m, float scale, float* u, float* v, int n) {
+  const fv vs(scale), reg(1e-3f), one(1.0f);
+  int x = 0;
+  for (; x + kL <= n; x += kL) {
+    const fv g11 = window_sum(e[0], k, m, x) * vs, g12 = window_sum(e[1], k, m, x) * vs,
+             g22 = window_sum(e[2], k, m, x) * vs, h1 = window_sum(e[3], k, m, x) * vs,
+             h2 = window_sum(e[4], k, m, x) * vs;
+    const fv idet = one / (g11 * g22 - g12 * g12 + reg);
+    ((g11 * h2 - g12 * h1) * idet).store_unaligned(u + x);
+    ((g22 * h1 - g12 * h2) * idet).store_unaligned(v + x);
+  }
+  fs::window_solve(e, k, m, scale, u, v, x, n);
+}
+
+void minmax(const float* src, int n, float* lo, float* hi) {
+  int x = 0;
+  if (n >= kL) {
+    fv vlo = ld(src), vhi = vlo;
+    for (x = kL; x + kL <= n; x += kL) {
+      const fv v = ld(src + x);
+      vlo = xsimd::min(vlo, v);
+      vhi = xsimd::max(vhi, v);
+    }
+    alignas(64) float a[kL], b[kL];
+    vlo.store_aligned(a);
+    vhi.store_aligned(b);
+    for (int i = 0; i < kL; ++i) {  // min/max are exact: any order gives the same result
+      *lo = std::fmin(*lo, a[i]);
+      *hi = std::fmax(*hi, b[i]);
+    }
+  }
+  fs::minmax(src, x, n, lo, hi);
+}
+
+void scale_to_u8(const float* src, uint8_t* dst, int n, float a, float b) {
+  const fv va(a), vb(b), zero(0.0f), top(255.0f);
+  alignas(64) int32_t tmp[kL];
+  int x = 0;
+  for (; x + kL <= n; x += kL) {
+    const fv f = xsimd::min(xsimd::max(ld(src + x) * va + vb, zero), top);
+    xsimd::batch_cast<int32_t>(f).store_aligned(tmp);
+    for (int i = 0; i < kL; ++i) dst[x + i] = static_cast<uint8_t>(tmp[i]);
+  }
+  fs::scale_to_u8(src, dst, x, n, a, b);
+}
+
+}  // namespace
+
+const FarnebackRowTable* IRTRACK_ISA_FN(farneback_rows_table)() {
+  static const FarnebackRowTable table{&sym_vertical,    &sym_horizontal, &poly_vertical, &poly_horizontal,
+                                       &update_matrices, &box_vertical,   &box_slide,
+                                       &window_solve,    &minmax,         &scale_to_u8};
+  return &table;
+}
+
+}  // namespace irtrack

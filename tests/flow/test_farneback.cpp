@@ -1,0 +1,182 @@
+// Farneback flow end to end without OpenCV: bit-identical across ISAs and thread counts,
+// recovers known shifts of synthetic textures, and rejects bad input clearly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "kernels/flow/farneback.h"
+#include "kernels/flow/flow_normalize.h"
+
+namespace irtrack {
+namespace {
+
+// A textured image sampled at (x - dx, y - dy): the second frame of a pair moved by
+// (dx, dy) px. Strong gradients at periods of 20-60 px, where Farneback's quadratic model
+// holds; `seed` varies the phases.
+std::vector<uint8_t> texture(int w, int h, double dx, double dy, uint32_t seed) {
+  const double p1 = 0.7 * seed, p2 = 1.3 * seed;
+  std::vector<uint8_t> img(static_cast<size_t>(w) * h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double X = x - dx, Y = y - dy;
+      const double v = 128 + 40 * std::sin(0.21 * X + 0.13 * Y + p1) + 30 * std::cos(0.11 * X - 0.27 * Y + p2) +
+                       20 * std::sin(0.085 * X + 0.06 * Y);
+      img[static_cast<size_t>(y) * w + x] = static_cast<uint8_t>(std::lrint(v));
+    }
+  return img;
+}
+
+struct Flow {
+  std::vector<float> u, v;
+};
+
+Flow run(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, int h, const FarnebackParams& p,
+         const FarnebackRowTable* rows, ThreadPool* pool) {
+  Flow f{std::vector<float>(static_cast<size_t>(w) * h), std::vector<float>(static_cast<size_t>(w) * h)};
+  FarnebackFlow ff;
+  ff.set_rows(rows);
+  ff.set_thread_pool(pool);
+  const Status st = ff.compute({a.data(), w, h, w}, {b.data(), w, h, w}, p, {f.u.data(), w, h, w}, {f.v.data(), w, h, w});
+  EXPECT_TRUE(st.ok()) << st.message();
+  return f;
+}
+
+TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
+  struct Case { int w, h; bool gaussian; int poly_n; };
+  for (const Case c : {Case{16, 16, false, 5}, Case{37, 23, false, 5}, Case{80, 64, true, 7}, Case{160, 128, false, 5}}) {
+    const auto a = texture(c.w, c.h, 0, 0, 1), b = texture(c.w, c.h, 1.3, -0.7, 1);
+    FarnebackParams p;
+    p.gaussian_window = c.gaussian;
+    p.poly_n = c.poly_n;
+    p.poly_sigma = c.poly_n == 7 ? 1.5 : 1.1;
+    const Flow ref = run(a, b, c.w, c.h, p, &farneback_rows_reference(), nullptr);
+    for (Isa isa : available_isas())
+      for (int threads : {1, 2, 4}) {
+        ThreadPool pool(threads);
+        const Flow got = run(a, b, c.w, c.h, p, &farneback_rows_for(isa), &pool);
+        ASSERT_EQ(0, std::memcmp(ref.u.data(), got.u.data(), ref.u.size() * sizeof(float)))
+            << isa_name(isa) << " threads " << threads << " " << c.w << "x" << c.h;
+        ASSERT_EQ(0, std::memcmp(ref.v.data(), got.v.data(), ref.v.size() * sizeof(float)));
+      }
+  }
+}
+
+TEST(Farneback, StreamingGivesTheSameBitsAsPairs) {
+  const int w = 96, h = 80;
+  std::vector<std::vector<uint8_t>> frames;
+  for (int t = 0; t < 4; ++t) frames.push_back(texture(w, h, 0.6 * t, -0.4 * t, 7));
+  FarnebackFlow stream;
+  ASSERT_TRUE(stream.push_frame({frames[0].data(), w, h, w}, FarnebackParams{}).ok());
+  for (int t = 1; t < 4; ++t) {
+    Flow got{std::vector<float>(static_cast<size_t>(w) * h), std::vector<float>(static_cast<size_t>(w) * h)};
+    ASSERT_TRUE(stream.compute_next({frames[t].data(), w, h, w}, FarnebackParams{}, {got.u.data(), w, h, w},
+                                    {got.v.data(), w, h, w}).ok());
+    const Flow want = run(frames[t - 1], frames[t], w, h, FarnebackParams{}, nullptr, nullptr);
+    ASSERT_EQ(0, std::memcmp(want.u.data(), got.u.data(), want.u.size() * sizeof(float))) << "frame " << t;
+    ASSERT_EQ(0, std::memcmp(want.v.data(), got.v.data(), want.v.size() * sizeof(float)));
+  }
+  // Without a first frame, or after a size change, compute_next is an error.
+  FarnebackFlow fresh;
+  std::vector<float> u(64 * 64), v(64 * 64);
+  std::vector<uint8_t> small(64 * 64, 9);
+  EXPECT_FALSE(fresh.compute_next({small.data(), 64, 64, 64}, FarnebackParams{}, {u.data(), 64, 64, 64}, {v.data(), 64, 64, 64}).ok());
+  EXPECT_FALSE(stream.compute_next({small.data(), 64, 64, 64}, FarnebackParams{}, {u.data(), 64, 64, 64}, {v.data(), 64, 64, 64}).ok());
+}
+
+TEST(Farneback, RecoversAKnownShift) {
+  const int w = 160, h = 128;
+  for (auto shift : {std::pair<double, double>{1.5, -0.75}, {-3.0, 2.0}, {0.25, 0.5}}) {
+    const auto a = texture(w, h, 0, 0, 3), b = texture(w, h, shift.first, shift.second, 3);
+    const Flow f = run(a, b, w, h, FarnebackParams{}, nullptr, nullptr);
+    double su = 0, sv = 0;
+    int n = 0;
+    for (int y = 16; y < h - 16; ++y)
+      for (int x = 16; x < w - 16; ++x) {
+        su += f.u[static_cast<size_t>(y) * w + x];
+        sv += f.v[static_cast<size_t>(y) * w + x];
+        ++n;
+      }
+    EXPECT_NEAR(su / n, shift.first, 0.05) << shift.first;
+    EXPECT_NEAR(sv / n, shift.second, 0.05) << shift.second;
+  }
+}
+
+TEST(Farneback, InitialFlowIsUsed) {
+  const int w = 64, h = 64;
+  const auto a = texture(w, h, 0, 0, 5), b = texture(w, h, 2.0, 0, 5);
+  FarnebackParams p;
+  p.levels = 0;
+  p.iterations = 1;
+  const Flow cold = run(a, b, w, h, p, nullptr, nullptr);
+  // Started 8 px off, one iteration cannot come back: the result must differ from the cold
+  // start, which proves the initial flow is read (and scaled as the level's flow).
+  p.use_initial_flow = true;
+  Flow warm{std::vector<float>(static_cast<size_t>(w) * h, 10.0f), std::vector<float>(static_cast<size_t>(w) * h, 0.0f)};
+  FarnebackFlow ff;
+  ASSERT_TRUE(ff.compute({a.data(), w, h, w}, {b.data(), w, h, w}, p, {warm.u.data(), w, h, w}, {warm.v.data(), w, h, w}).ok());
+  const size_t c = static_cast<size_t>(32) * w + 32;
+  EXPECT_NEAR(cold.u[c], 2.0, 0.3);
+  EXPECT_GT(std::fabs(warm.u[c] - cold.u[c]), 1.0);
+}
+
+TEST(Farneback, LevelCountShrinksForSmallImages) {
+  FarnebackParams p;
+  EXPECT_EQ(FarnebackFlow::level_count(640, 512, p), 4);  // 40x32 is the coarsest >= 32
+  EXPECT_EQ(FarnebackFlow::level_count(64, 64, p), 1);
+  EXPECT_EQ(FarnebackFlow::level_count(16, 16, p), 0);
+  p.levels = 2;
+  EXPECT_EQ(FarnebackFlow::level_count(640, 512, p), 2);
+}
+
+TEST(Farneback, BadInputIsAClearError) {
+  std::vector<uint8_t> a(64 * 64), b(64 * 60);
+  std::vector<float> u(64 * 64), v(64 * 64);
+  FarnebackFlow ff;
+  FarnebackParams p;
+  auto err = [&](ConstPlane8 pa, ConstPlane8 pb, const FarnebackParams& pp) {
+    return ff.compute(pa, pb, pp, {u.data(), pa.width, pa.height, pa.width}, {v.data(), pa.width, pa.height, pa.width});
+  };
+  Status st = err({a.data(), 64, 64, 64}, {b.data(), 64, 60, 64}, p);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("sizes differ"), std::string::npos);
+  st = err({a.data(), 15, 64, 64}, {a.data(), 15, 64, 64}, p);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("at least 16x16"), std::string::npos);
+  EXPECT_FALSE(err({nullptr, 64, 64, 64}, {a.data(), 64, 64, 64}, p).ok());
+  EXPECT_FALSE(err({a.data(), 64, 64, 63}, {a.data(), 64, 64, 64}, p).ok());  // stride < width
+  FarnebackParams bad = p;
+  bad.pyr_scale = 1.0;
+  EXPECT_FALSE(err({a.data(), 64, 64, 64}, {a.data(), 64, 64, 64}, bad).ok());
+  bad = p;
+  bad.poly_n = 6;
+  EXPECT_FALSE(err({a.data(), 64, 64, 64}, {a.data(), 64, 64, 64}, bad).ok());
+  bad = p;
+  bad.iterations = 0;
+  EXPECT_FALSE(err({a.data(), 64, 64, 64}, {a.data(), 64, 64, 64}, bad).ok());
+}
+
+TEST(FlowNormalize, MinMaxToUint8AsThePapersCode) {
+  const int w = 5, h = 2;
+  std::vector<float> c = {-2.0f, -1.0f, 0.0f, 1.0f, 2.0f, 0.5f, -0.5f, 1.99f, -1.99f, 0.0f};
+  std::vector<uint8_t> out(static_cast<size_t>(w) * h);
+  ASSERT_TRUE(normalize_flow_to_u8({c.data(), w, h, w}, {out.data(), w, h, w}).ok());
+  EXPECT_EQ(out[0], 0);
+  EXPECT_EQ(out[4], 255);
+  EXPECT_EQ(out[2], 127);  // 2 * 63.75 + 0 = 127.5 -> 127
+  EXPECT_EQ(out[1], 63);
+  for (size_t i = 0; i < c.size(); ++i) {
+    const float want = c[i] * static_cast<float>(255.0 / 4.0) + static_cast<float>(2.0 * 255.0 / 4.0);
+    EXPECT_EQ(out[i], static_cast<uint8_t>(static_cast<int>(want)));
+  }
+  std::vector<float> flat(10, 3.0f);
+  ASSERT_TRUE(normalize_flow_to_u8({flat.data(), w, h, w}, {out.data(), w, h, w}).ok());
+  for (uint8_t o : out) EXPECT_EQ(o, 0);
+  flat[3] = NAN;
+  EXPECT_FALSE(normalize_flow_to_u8({flat.data(), w, h, w}, {out.data(), w, h, w}).ok());
+}
+
+}  // namespace
+}  // namespace irtrack

@@ -1,0 +1,154 @@
+// Farneback row kernels: every ISA's variant equals the scalar reference bit for bit, on the
+// shape policy of DESIGN.md (row lengths around each vector width, odd sizes, unaligned rows)
+// and, for the matrix update, on flows that exercise both the contiguous and the gather path
+// and samples falling outside the image.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "kernels/flow/farneback_rows.h"
+
+namespace irtrack {
+namespace {
+
+const int kLengths[] = {1, 3, 7, 8, 9, 15, 16, 17, 31, 32, 33, 50, 64, 66, 129, 640};
+constexpr int kMargin = 12;  // readable floats on both sides of every row
+
+struct Rows {
+  std::vector<float> buf;
+  int n, count;
+  Rows(std::mt19937* rng, int n_, int count_, float scale = 100.0f)
+      : buf(static_cast<size_t>((n_ + 2 * kMargin + 1) * count_)), n(n_), count(count_) {
+    std::uniform_real_distribution<float> u(-scale, scale);
+    for (float& v : buf) v = u(*rng);
+  }
+  // Row i, shifted by one float so rows are never vector-aligned.
+  float* row(int i) { return buf.data() + static_cast<size_t>(i) * (n + 2 * kMargin + 1) + kMargin + 1; }
+};
+
+bool same_bits(const float* a, const float* b, int n) { return std::memcmp(a, b, sizeof(float) * n) == 0; }
+
+TEST(FarnebackRows, SeparableAndPolyKernelsMatchTheReferenceOnEveryIsa) {
+  std::mt19937 rng(11);
+  const std::vector<float> k = {0.4f, 0.2f, 0.08f, 0.02f};  // radius 3
+  const std::vector<float> g = {0.3f, 0.2f, 0.1f, 0.04f, 0.01f, 0.003f}, xg = {0, 0.2f, 0.2f, 0.12f, 0.04f, 0.015f},
+                           xxg = {0, 0.2f, 0.4f, 0.36f, 0.16f, 0.075f};
+  const double ig[4] = {0.7f, -0.3f, 0.45f, 0.9f};
+  const FarnebackRowTable& ref = farneback_rows_reference();
+  for (int n : kLengths) {
+    Rows in(&rng, n, 11), want(&rng, n, 8), got(&rng, n, 8);
+    std::vector<const float*> rows;
+    for (int i = 0; i < 11; ++i) rows.push_back(in.row(i));
+    for (Isa isa : available_isas()) {
+      const FarnebackRowTable& t = farneback_rows_for(isa);
+      ref.sym_vertical(rows.data(), k.data(), 3, want.row(0), n);
+      t.sym_vertical(rows.data(), k.data(), 3, got.row(0), n);
+      ASSERT_TRUE(same_bits(want.row(0), got.row(0), n)) << isa_name(isa) << " sym_vertical n=" << n;
+      ref.sym_horizontal(in.row(5), k.data(), 3, want.row(1), n);
+      t.sym_horizontal(in.row(5), k.data(), 3, got.row(1), n);
+      ASSERT_TRUE(same_bits(want.row(1), got.row(1), n)) << isa_name(isa) << " sym_horizontal n=" << n;
+      for (int pn : {5, 2}) {
+        ref.poly_vertical(rows.data(), g.data(), xg.data(), xxg.data(), pn, want.row(0), want.row(1), want.row(2), n);
+        t.poly_vertical(rows.data(), g.data(), xg.data(), xxg.data(), pn, got.row(0), got.row(1), got.row(2), n);
+        for (int r = 0; r < 3; ++r) ASSERT_TRUE(same_bits(want.row(r), got.row(r), n)) << isa_name(isa) << " poly_vertical";
+        float* wo[5] = {want.row(3), want.row(4), want.row(5), want.row(6), want.row(7)};
+        float* go[5] = {got.row(3), got.row(4), got.row(5), got.row(6), got.row(7)};
+        ref.poly_horizontal(in.row(0), in.row(1), in.row(2), g.data(), xg.data(), xxg.data(), pn, ig, wo, n);
+        t.poly_horizontal(in.row(0), in.row(1), in.row(2), g.data(), xg.data(), xxg.data(), pn, ig, go, n);
+        for (int r = 0; r < 5; ++r) ASSERT_TRUE(same_bits(wo[r], go[r], n)) << isa_name(isa) << " poly_horizontal n=" << n;
+      }
+    }
+  }
+}
+
+TEST(FarnebackRows, WindowKernelsAndNormalisationMatchTheReferenceOnEveryIsa) {
+  std::mt19937 rng(12);
+  const std::vector<float> wk = {0.3f, 0.2f, 0.1f, 0.05f, 0.02f};
+  const FarnebackRowTable& ref = farneback_rows_reference();
+  for (int n : kLengths) {
+    Rows in(&rng, n, 45, 1000.0f);
+    std::vector<const float*> rows;
+    for (int i = 0; i < 45; ++i) rows.push_back(in.row(i));
+    for (Isa isa : available_isas()) {
+      const FarnebackRowTable& t = farneback_rows_for(isa);
+      Rows want(&rng, n, 7), got(&rng, n, 7);
+      float* wv[5] = {want.row(0), want.row(1), want.row(2), want.row(3), want.row(4)};
+      float* gv[5] = {got.row(0), got.row(1), got.row(2), got.row(3), got.row(4)};
+      ref.box_vertical(rows.data(), 4, wv, n);
+      t.box_vertical(rows.data(), 4, gv, n);
+      for (int p = 0; p < 5; ++p) ASSERT_TRUE(same_bits(wv[p], gv[p], n)) << isa_name(isa) << " box_vertical";
+      const float* add[5] = {in.row(0), in.row(1), in.row(2), in.row(3), in.row(4)};
+      const float* sub[5] = {in.row(5), in.row(6), in.row(7), in.row(8), in.row(9)};
+      ref.box_slide(wv, add, sub, n);
+      t.box_slide(gv, add, sub, n);
+      for (int p = 0; p < 5; ++p) ASSERT_TRUE(same_bits(wv[p], gv[p], n)) << isa_name(isa) << " box_slide";
+      const float* e[5] = {in.row(10), in.row(11), in.row(12), in.row(13), in.row(14)};
+      for (const float* kk : {static_cast<const float*>(nullptr), wk.data()}) {
+        ref.window_solve(e, kk, 4, 1.0f / 81, want.row(5), want.row(6), n);
+        t.window_solve(e, kk, 4, 1.0f / 81, got.row(5), got.row(6), n);
+        ASSERT_TRUE(same_bits(want.row(5), got.row(5), n)) << isa_name(isa) << " window_solve u n=" << n;
+        ASSERT_TRUE(same_bits(want.row(6), got.row(6), n)) << isa_name(isa) << " window_solve v";
+      }
+      float lo1 = INFINITY, hi1 = -INFINITY, lo2 = INFINITY, hi2 = -INFINITY;
+      ref.minmax(in.row(20), n, &lo1, &hi1);
+      t.minmax(in.row(20), n, &lo2, &hi2);
+      ASSERT_EQ(lo1, lo2);
+      ASSERT_EQ(hi1, hi2);
+      std::vector<uint8_t> u1(static_cast<size_t>(n) + 4, 7), u2(static_cast<size_t>(n) + 4, 7);
+      ref.scale_to_u8(in.row(21), u1.data(), n, 0.1275f, 127.5f);
+      t.scale_to_u8(in.row(21), u2.data(), n, 0.1275f, 127.5f);
+      ASSERT_EQ(u1, u2) << isa_name(isa) << " scale_to_u8";
+    }
+  }
+}
+
+// R planes and flows for the matrix update on a w x h level.
+void check_update(int w, int h, float flow_scale, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-50.0f, 50.0f), f(-flow_scale, flow_scale);
+  const size_t pad = 64, size = static_cast<size_t>(w) * h;
+  std::vector<float> r0(5 * size), r1(5 * size + 2 * pad), fu(size), fv(size);
+  for (float& v : r0) v = u(rng);
+  for (float& v : r1) v = u(rng);
+  for (size_t i = 0; i < size; ++i) {
+    // Mostly smooth sub-pixel flow with occasional outliers (gather path, outside samples).
+    fu[i] = (i % 37 == 0) ? 3 * f(rng) : 0.3f * f(rng);
+    fv[i] = (i % 41 == 0) ? 3 * f(rng) : 0.3f * f(rng);
+  }
+  std::vector<float> want(5 * size), got(5 * size);
+  for (Isa isa : available_isas()) {
+    for (int y = 0; y < h; ++y) {
+      FlowMatricesRow row;
+      for (int p = 0; p < 5; ++p) {
+        row.r0[p] = r0.data() + p * size + static_cast<size_t>(y) * w;
+        row.r1[p] = r1.data() + pad + p * size;
+      }
+      row.r1_stride = w;
+      row.u = fu.data() + static_cast<size_t>(y) * w;
+      row.v = fv.data() + static_cast<size_t>(y) * w;
+      row.width = w;
+      row.height = h;
+      row.y = y;
+      for (int p = 0; p < 5; ++p) row.m[p] = want.data() + p * size + static_cast<size_t>(y) * w;
+      farneback_rows_reference().update_matrices(row);
+      for (int p = 0; p < 5; ++p) row.m[p] = got.data() + p * size + static_cast<size_t>(y) * w;
+      farneback_rows_for(isa).update_matrices(row);
+    }
+    ASSERT_EQ(0, std::memcmp(want.data(), got.data(), want.size() * sizeof(float)))
+        << isa_name(isa) << " update_matrices " << w << "x" << h << " flow scale " << flow_scale;
+  }
+}
+
+TEST(FarnebackRows, MatrixUpdateMatchesTheReferenceOnEveryIsa) {
+  for (float s : {0.0f, 1.0f, 4.0f, 40.0f}) {
+    check_update(64, 20, s, 1);
+    check_update(33, 17, s, 2);
+    check_update(16, 16, s, 3);
+    check_update(11, 12, s, 4);
+  }
+}
+
+}  // namespace
+}  // namespace irtrack
