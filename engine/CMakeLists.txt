@@ -15,6 +15,7 @@ add_library(irtrack_formats STATIC
   formats/frame_key.cpp
   formats/coco_detections.cpp
   formats/challenge_format.cpp
+  formats/npy.cpp
   replay/fuse_replay.cpp
 )
 target_link_libraries(irtrack_formats PUBLIC irtrack_engine nlohmann_json::nlohmann_json)

@@ -5,4 +5,12 @@ add_executable(irtrack
   irtrack/cmd_score.cpp
 )
 target_link_libraries(irtrack PRIVATE irtrack_formats)
+# Video decoding for `irtrack dynamics` is the only OpenCV use of the CLI.
+if(IRTRACK_WITH_OPENCV)
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs videoio)
+  target_sources(irtrack PRIVATE irtrack/cmd_dynamics.cpp)
+  target_compile_definitions(irtrack PRIVATE IRTRACK_TOOLS_HAVE_OPENCV=1)
+  target_include_directories(irtrack SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(irtrack PRIVATE ${OpenCV_LIBS})
+endif()
 set_target_properties(irtrack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

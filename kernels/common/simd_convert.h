@@ -4,6 +4,8 @@
 // instantiated); a portable lane-by-lane fallback for any other architecture.
 #pragma once
 
+#include <cstdint>
+#include <cstring>
 #include <type_traits>
 
 #include <xsimd/xsimd.hpp>
@@ -65,6 +67,43 @@ inline xsimd::batch<float, A> from_double_halves(const xsimd::batch<double, A>& 
     lo.store_aligned(in);
     hi.store_aligned(in + n / 2);
     for (size_t i = 0; i < n; ++i) out[i] = static_cast<float>(in[i]);
+    return xsimd::batch<float, A>::load_aligned(out);
+  }
+}
+
+// Loads batch::size bytes (uint8) or uint16 values and widens them to float32 (exact).
+// xsimd 8.1's converting load goes lane by lane through scalar code.
+template <class A, class T>
+inline xsimd::batch<float, A> load_uint_as_f32(const T* p) {
+  static_assert(std::is_same<T, uint8_t>::value || std::is_same<T, uint16_t>::value, "uint8/uint16 only");
+  constexpr bool kU8 = std::is_same<T, uint8_t>::value;
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
+    const __m512i i = kU8 ? _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)))
+                          : _mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
+    return _mm512_cvtepi32_ps(i);
+  } else if constexpr (std::is_base_of<xsimd::avx2, A>::value) {
+    const __m256i i = kU8 ? _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)))
+                          : _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+    return _mm256_cvtepi32_ps(i);
+  } else if constexpr (std::is_base_of<xsimd::sse4_1, A>::value) {
+    int32_t word;
+    int64_t dword;
+    __m128i raw;
+    if constexpr (kU8) {
+      std::memcpy(&word, p, 4);
+      raw = _mm_cvtepu8_epi32(_mm_cvtsi32_si128(word));
+    } else {
+      std::memcpy(&dword, p, 8);
+      raw = _mm_cvtepu16_epi32(_mm_cvtsi64_si128(dword));
+    }
+    return _mm_cvtepi32_ps(raw);
+  } else
+#endif
+  {
+    constexpr size_t n = xsimd::batch<float, A>::size;
+    alignas(64) float out[n];
+    for (size_t i = 0; i < n; ++i) out[i] = static_cast<float>(p[i]);
     return xsimd::batch<float, A>::load_aligned(out);
   }
 }

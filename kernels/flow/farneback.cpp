@@ -20,6 +20,12 @@ int reflect101(int i, int n) {
 }
 int clampi(int i, int n) { return i < 0 ? 0 : (i >= n ? n - 1 : i); }
 
+// Scratch rows only grow: shrinking and regrowing a vector would zero-fill it on every level.
+template <class T>
+void grow(std::vector<T>* v, int n) {
+  if (v->size() < static_cast<size_t>(n)) v->resize(static_cast<size_t>(n));
+}
+
 // Fills e[-r..-1] and e[n..n+r-1] around a row of n values (replicate or reflect-101).
 void extend_row(float* e, int n, int r, bool reflect) {
   for (int i = 1; i <= r; ++i) {
@@ -63,11 +69,10 @@ void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane*
   const LinearTaps& xt = lv.image_x;
   const LinearTaps& yt = lv.image_y;
   parallel_rows(h, [&](int y0, int y1, Scratch& s) {
-    s.a.resize(static_cast<size_t>(W + 2 * r));
-    s.b.resize(static_cast<size_t>(W));
-    s.c.resize(static_cast<size_t>(w));
-    s.d.resize(static_cast<size_t>(w));
-    s.ptrs.resize(static_cast<size_t>(2 * r + 1));
+    grow(&s.a, W + 2 * r);
+    grow(&s.c, w);
+    grow(&s.d, w);
+    grow(&s.ptrs, 2 * r + 1);
     float* vert = s.a.data() + r;
     // Blurred source row `sy`, horizontally resampled to w columns, into `dst`.
     auto blurred_resampled_row = [&](int sy, float* dst) {
@@ -124,8 +129,8 @@ void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
   const int w = img.w, h = img.h, n = poly_n_;
   for (int p = 0; p < 5; ++p) r[p].resize(w, h);
   parallel_rows(h, [&](int y0, int y1, Scratch& s) {
-    for (auto* v : {&s.a, &s.b, &s.c}) v->resize(static_cast<size_t>(w + 2 * n));
-    s.ptrs.resize(static_cast<size_t>(2 * n + 1));
+    for (auto* v : {&s.a, &s.b, &s.c}) grow(v, w + 2 * n);
+    grow(&s.ptrs, 2 * n + 1);
     float* t0 = s.a.data() + n;
     float* t1 = s.b.data() + n;
     float* t2 = s.c.data() + n;
@@ -144,57 +149,69 @@ void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
   });
 }
 
-void FarnebackFlow::update_matrix_row(int y) {
-  FlowMatricesRow row;
-  for (int p = 0; p < 5; ++p) {
-    row.r0[p] = r0_[p].row(y);
-    row.r1[p] = r1_[p].row(0);
-    row.m[p] = m_[p].row(y);
-  }
-  row.r1_stride = u_.w;
-  row.u = u_.row(y);
-  row.v = v_.row(y);
-  row.width = u_.w;
-  row.height = u_.h;
-  row.y = y;
-  t_->update_matrices(row);
-}
-
-void FarnebackFlow::update_matrices() {
-  for (int p = 0; p < 5; ++p) m_[p].resize(u_.w, u_.h);
-  parallel_rows(u_.h, [&](int b, int e, Scratch&) {
-    for (int y = b; y < e; ++y) update_matrix_row(y);
-  });
-}
-
-void FarnebackFlow::window_and_solve(int m, float scale, const float* kernel) {
+void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
   const int w = u_.w, h = u_.h, taps = 2 * m + 1;
+  const int ring_rows = 2 * m + 2;  // the window's rows plus the one a slide subtracts
   constexpr int kBoxAnchor = 16;
+  nu_.resize(w, h);
+  nv_.resize(w, h);
+  // One sweep: the motion matrices of the current flow (u_, v_) are computed row by row
+  // into a per-thread ring and never stored as planes; the window sums and the solve write
+  // the new flow (nu_, nv_). Rows near a chunk's ends are computed by both neighbours —
+  // a matrix row depends only on R and the flow, so both get the same bits.
   parallel_rows(h, [&](int y0, int y1, Scratch& s) {
-    for (auto& e : s.ext) e.resize(static_cast<size_t>(w + 2 * m));
-    s.ptrs.resize(static_cast<size_t>(5 * taps));
+    for (auto& e : s.ext) grow(&e, w + 2 * m);
+    for (auto& r : s.ring) grow(&r, ring_rows * w);
+    grow(&s.ptrs, 5 * taps);
     float* ext[5];
     for (int p = 0; p < 5; ++p) ext[p] = s.ext[p].data() + m;
-    auto direct_box = [&](int y) {
+    int next_row = -1;  // next matrix row (image row index) to compute into the ring
+    auto ring_row = [&](int p, int q) { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
+    // Makes matrix rows up to clampi(up_to) available (rows are requested in order).
+    auto ensure = [&](int up_to) {
+      const int last = clampi(up_to, h);
+      for (; next_row <= last; ++next_row) {
+        FlowMatricesRow row;
+        for (int p = 0; p < 5; ++p) {
+          row.r0[p] = r0_[p].row(next_row);
+          row.r1[p] = r1_[p].row(0);
+          row.m[p] = ring_row(p, next_row);
+        }
+        row.r1_stride = w;
+        row.u = u_.row(next_row);
+        row.v = v_.row(next_row);
+        row.width = w;
+        row.height = h;
+        row.y = next_row;
+        t_->update_matrices(row);
+      }
+    };
+    auto m_row = [&](int p, int q) -> const float* { return ring_row(p, clampi(q, h)); };
+    auto window_rows = [&](int y) {
+      ensure(y + m);
       for (int p = 0; p < 5; ++p)
-        for (int j = 0; j < taps; ++j)
-          s.ptrs[static_cast<size_t>(p * taps + j)] = m_[p].row(clampi(y - m + j, h));
+        for (int j = 0; j < taps; ++j) s.ptrs[static_cast<size_t>(p * taps + j)] = m_row(p, y - m + j);
+    };
+    auto direct_box = [&](int y) {
+      window_rows(y);
       t_->box_vertical(s.ptrs.data(), m, ext, w);
     };
     auto slide_box = [&](int y) {  // window of row y from the window of row y - 1
+      ensure(y + m);
       const float* add[5];
       const float* sub[5];
       for (int p = 0; p < 5; ++p) {
-        add[p] = m_[p].row(clampi(y + m, h));
-        sub[p] = m_[p].row(clampi(y - m - 1, h));
+        add[p] = m_row(p, y + m);
+        sub[p] = m_row(p, y - m - 1);
       }
       t_->box_slide(ext, add, sub, w);
     };
     // The box sum restarts from a direct sum every kBoxAnchor rows and slides in between, at
     // the same rows whatever the thread split: a chunk starting between anchors first slides
     // up from the anchor before it. So the float rounding never depends on the thread count.
+    const int anchor = kernel == nullptr ? y0 - y0 % kBoxAnchor : y0;
+    next_row = clampi(anchor - m - 1, h);
     if (kernel == nullptr) {
-      const int anchor = y0 - y0 % kBoxAnchor;
       direct_box(anchor);
       for (int y = anchor + 1; y <= y0; ++y) slide_box(y);
     }
@@ -205,17 +222,17 @@ void FarnebackFlow::window_and_solve(int m, float scale, const float* kernel) {
           else slide_box(y);
         }
       } else {
-        for (int p = 0; p < 5; ++p)
-          for (int j = 0; j < taps; ++j)
-            s.ptrs[static_cast<size_t>(p * taps + j)] = m_[p].row(clampi(y - m + j, h));
+        window_rows(y);
         for (int p = 0; p < 5; ++p) t_->sym_vertical(s.ptrs.data() + p * taps, kernel, m, ext[p], w);
       }
       // Border copies go outside [0, w) and never feed the next slide.
       for (int p = 0; p < 5; ++p) extend_row(ext[p], w, m, false);
       const float* const e[5] = {ext[0], ext[1], ext[2], ext[3], ext[4]};
-      t_->window_solve(e, kernel, m, scale, u_.row(y), v_.row(y), w);
+      t_->window_solve(e, kernel, m, scale, nu_.row(y), nv_.row(y), w);
     }
   });
+  std::swap(u_, nu_);
+  std::swap(v_, nv_);
 }
 
 bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
@@ -247,7 +264,6 @@ bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
     lv.flow_y = linear_taps_f32(coarser.h, lv.h);
   }
   window_ = p.gaussian_window ? farneback_window_kernel(p.winsize / 2) : std::vector<float>();
-  for (auto& r : resample_row_) r.resize(static_cast<size_t>(W));
   return true;
 }
 
@@ -272,11 +288,13 @@ Status FarnebackFlow::check_call(ConstPlane8 next, const FarnebackParams& p, Flo
 void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot) {
   const int W = frame.width, H = frame.height;
   full_.resize(W, H);
-  for (int y = 0; y < H; ++y) {
-    const uint8_t* s = frame.row(y);
-    float* d = full_.row(y);
-    for (int x = 0; x < W; ++x) d[x] = static_cast<float>(s[x]);
-  }
+  parallel_rows(H, [&](int y0, int y1, Scratch&) {
+    for (int y = y0; y < y1; ++y) {
+      const uint8_t* s = frame.row(y);
+      float* d = full_.row(y);
+      for (int x = 0; x < W; ++x) d[x] = static_cast<float>(s[x]);
+    }
+  });
   for (size_t li = 0; li < levels_.size(); ++li) {
     build_level_image(full_, levels_[li], &level_img_);
     poly_expand(level_img_, &level_r_[slot][5 * li]);
@@ -344,32 +362,36 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
       // scaled to this level's pixels.
       const LinearTaps& xt = lv.flow_x;
       const LinearTaps& yt = lv.flow_y;
-      float* r0 = resample_row_[0].data();
-      float* r1 = resample_row_[1].data();
-      for (int pl = 0; pl < 2; ++pl) {
-        const Plane& src = pl == 0 ? pu_ : pv_;
-        Plane& d = pl == 0 ? u_ : v_;
-        auto hrow = [&](int sy, float* o) {
-          const float* sr = src.row(sy);
-          for (int x = 0; x < w; ++x) {
-            const int sx = xt.index[static_cast<size_t>(x)];
-            const float f = xt.frac[static_cast<size_t>(x)];
-            o[x] = f == 0.0f ? sr[sx] : sr[sx] * (1.0f - f) + sr[sx + 1] * f;
-          }
-        };
-        for (int y = 0; y < h; ++y) {
-          const int sy = yt.index[static_cast<size_t>(y)];
-          const float f = yt.frac[static_cast<size_t>(y)];
-          hrow(sy, r0);
-          float* o = d.row(y);
-          if (f == 0.0f) {
-            for (int x = 0; x < w; ++x) o[x] = r0[x] * up;
-          } else {
-            hrow(sy + 1, r1);
-            for (int x = 0; x < w; ++x) o[x] = (r0[x] * (1.0f - f) + r1[x] * f) * up;
+      parallel_rows(h, [&](int y0, int y1, Scratch& sc) {
+        grow(&sc.a, w);
+        grow(&sc.b, w);
+        float* r0 = sc.a.data();
+        float* r1 = sc.b.data();
+        for (int pl = 0; pl < 2; ++pl) {
+          const Plane& src = pl == 0 ? pu_ : pv_;
+          Plane& d = pl == 0 ? u_ : v_;
+          auto hrow = [&](int sy, float* o) {
+            const float* sr = src.row(sy);
+            for (int x = 0; x < w; ++x) {
+              const int sx = xt.index[static_cast<size_t>(x)];
+              const float f = xt.frac[static_cast<size_t>(x)];
+              o[x] = f == 0.0f ? sr[sx] : sr[sx] * (1.0f - f) + sr[sx + 1] * f;
+            }
+          };
+          for (int y = y0; y < y1; ++y) {
+            const int sy = yt.index[static_cast<size_t>(y)];
+            const float f = yt.frac[static_cast<size_t>(y)];
+            hrow(sy, r0);
+            float* o = d.row(y);
+            if (f == 0.0f) {
+              for (int x = 0; x < w; ++x) o[x] = r0[x] * up;
+            } else {
+              hrow(sy + 1, r1);
+              for (int x = 0; x < w; ++x) o[x] = (r0[x] * (1.0f - f) + r1[x] * f) * up;
+            }
           }
         }
-      }
+      });
     } else if (p.use_initial_flow) {
       // Area-average the given full-resolution flow down to this level, scaled.
       const double fx = static_cast<double>(W) / w, fy = static_cast<double>(H) / h;
@@ -396,18 +418,19 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
     }
     r0_ = &level_r_[prev_slot_][5 * li];
     r1_ = &level_r_[1 - prev_slot_][5 * li];
-    update_matrices();
-    for (int it = 0; it < p.iterations; ++it) {
-      window_and_solve(m, p.gaussian_window ? 1.0f : box_scale, p.gaussian_window ? window_.data() : nullptr);
-      if (it < p.iterations - 1) update_matrices();
-    }
+    // Each iteration: matrices from the current flow, window average, solve (OpenCV's
+    // UpdateMatrices + UpdateFlow, fused into one sweep).
+    for (int it = 0; it < p.iterations; ++it)
+      iterate(m, p.gaussian_window ? 1.0f : box_scale, p.gaussian_window ? window_.data() : nullptr);
     std::swap(u_, pu_);
     std::swap(v_, pv_);
   }
-  for (int y = 0; y < H; ++y) {
-    std::memcpy(u.row(y), pu_.row(y), static_cast<size_t>(W) * sizeof(float));
-    std::memcpy(v.row(y), pv_.row(y), static_cast<size_t>(W) * sizeof(float));
-  }
+  parallel_rows(H, [&](int y0, int y1, Scratch&) {
+    for (int y = y0; y < y1; ++y) {
+      std::memcpy(u.row(y), pu_.row(y), static_cast<size_t>(W) * sizeof(float));
+      std::memcpy(v.row(y), pv_.row(y), static_cast<size_t>(W) * sizeof(float));
+    }
+  });
   // The next frame of this call is the previous frame of a following compute_next.
   prev_slot_ = 1 - prev_slot_;
   have_prev_ = true;

@@ -73,6 +73,7 @@ class FarnebackFlow {
   // Per-thread scratch rows.
   struct Scratch {
     std::vector<float> a, b, c, d, ext[5];
+    std::vector<float> ring[5];  // motion-matrix rows of the fused iteration sweep
     std::vector<const float*> ptrs;
   };
 
@@ -96,9 +97,8 @@ class FarnebackFlow {
   void solve_levels(const FarnebackParams& params, FloatPlane u, FloatPlane v);
   void build_level_image(const Plane& full, const Level& level, Plane* out);
   void poly_expand(const Plane& img, Plane* r);
-  void update_matrix_row(int y);
-  void update_matrices();
-  void window_and_solve(int m, float scale, const float* kernel);
+  // One Farneback iteration at the current level: (u_, v_) -> new flow in (u_, v_).
+  void iterate(int m, float scale, const float* kernel);
 
   const FarnebackRowTable* rows_ = nullptr;
   const FarnebackRowTable* t_ = nullptr;  // resolved for the current call
@@ -114,12 +114,11 @@ class FarnebackFlow {
   int stream_w_ = 0, stream_h_ = 0;
   const Plane* r0_ = nullptr;  // the current level's planes of each frame
   const Plane* r1_ = nullptr;
-  Plane m_[5];             // motion matrices
   Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
+  Plane nu_, nv_;          // the flow an iteration writes
   std::vector<Level> levels_;  // [0] full resolution ... [back] coarsest
   double level_key_[6] = {-1, -1, -1, -1, -1, -1};
   std::vector<float> window_;  // Gaussian window weights (gaussian_window only)
-  std::vector<float> resample_row_[2];
   std::vector<float> poly_g_, poly_xg_, poly_xxg_;
   double poly_ig_[4] = {0, 0, 0, 0};
   int poly_n_ = 0;

@@ -5,5 +5,6 @@ namespace irtrack::cli {
 
 int cmd_fuse(int argc, char** argv);
 int cmd_score(int argc, char** argv);
+int cmd_dynamics(int argc, char** argv);  // built with OpenCV only (video decoding)
 
 }  // namespace irtrack::cli

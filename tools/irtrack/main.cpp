@@ -14,6 +14,8 @@ const char kUsage[] =
     "        replay NMS'd detections through WBF, best box and TC-Filtering\n"
     "  score RESULTS_DIR LABELS_DIR [--json]\n"
     "        Anti-UAV challenge score of result files against IR_label.json files\n"
+    "  dynamics --mode fd|of --video PATH --output-dir DIR [options]\n"
+    "        frame-difference or optical-flow detector inputs of a video, as .npy\n"
     "\n"
     "Run `irtrack <command> --help` for a command's options.\n";
 
@@ -27,6 +29,14 @@ int main(int argc, char** argv) {
   const char* cmd = argv[1];
   if (!std::strcmp(cmd, "fuse")) return irtrack::cli::cmd_fuse(argc, argv);
   if (!std::strcmp(cmd, "score")) return irtrack::cli::cmd_score(argc, argv);
+  if (!std::strcmp(cmd, "dynamics")) {
+#ifdef IRTRACK_TOOLS_HAVE_OPENCV
+    return irtrack::cli::cmd_dynamics(argc, argv);
+#else
+    std::fprintf(stderr, "irtrack dynamics: this build has no OpenCV (configure with -DIRTRACK_WITH_OPENCV=ON)\n");
+    return 2;
+#endif
+  }
   std::fprintf(stderr, "irtrack: unknown command '%s'\n\n%s", cmd, kUsage);
   return 2;
 }

@@ -1,0 +1,165 @@
+// Frame-dynamics benchmarks at 640x512 on real frames of ../shared/data/antiuav-ir:
+// Farneback flow (pair and streaming, 1 and 2 threads) beside cv::calcOpticalFlowFarneback
+// with the same parameters in the same run, and gray + frame difference + fused input per
+// ISA beside a memcpy of the tensor's bytes. Ratios are printed at the end.
+#include <benchmark/benchmark.h>
+
+#include <cstring>
+#include <opencv2/core.hpp>
+#include <opencv2/video/tracking.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <vector>
+
+#include "bench/peer_ratio_reporter.h"
+#include "kernels/flow/farneback.h"
+#include "kernels/framediff/frame_dynamics.h"
+#include "kernels/framediff/fused_input.h"
+
+namespace irtrack {
+namespace {
+
+// Frames 100..102 of clip04 (BGR), or nothing when the shared data is absent.
+const std::vector<cv::Mat>& frames() {
+  static const std::vector<cv::Mat> f = [] {
+    std::vector<cv::Mat> out;
+    cv::VideoCapture cap(std::string(IRTRACK_SHARED_DIR) + "/data/antiuav-ir/clip04/IR.avi");
+    cv::Mat m;
+    for (int t = 0; t <= 102 && cap.read(m); ++t)
+      if (t >= 100) out.push_back(m.clone());
+    return out;
+  }();
+  return f;
+}
+
+std::vector<uint8_t> gray_of(const cv::Mat& bgr) {
+  std::vector<uint8_t> g(static_cast<size_t>(bgr.cols) * bgr.rows);
+  convert_to_gray({bgr.data, bgr.cols, bgr.rows, static_cast<ptrdiff_t>(bgr.step), PixelFormat::kBgr8},
+                  {g.data(), bgr.cols, bgr.rows, bgr.cols});
+  return g;
+}
+
+bool have_frames(benchmark::State& state) {
+  if (frames().size() == 3) return true;
+  state.SkipWithError("no ../shared/data/antiuav-ir/clip04/IR.avi");
+  return false;
+}
+
+void set_flow_counters(benchmark::State& state, int w, int h) {
+  state.counters["MPix/s"] = benchmark::Counter(w * h * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_Farneback_irtrack(benchmark::State& state) {
+  if (!have_frames(state)) return;
+  const auto a = gray_of(frames()[0]), b = gray_of(frames()[1]);
+  const int w = frames()[0].cols, h = frames()[0].rows;
+  std::vector<float> u(a.size()), v(a.size());
+  ThreadPool pool(static_cast<int>(state.range(0)));
+  FarnebackFlow f;
+  f.set_thread_pool(&pool);
+  // One untimed call: buffers are sized on the first frame (steady state allocates nothing).
+  f.compute({a.data(), w, h, w}, {b.data(), w, h, w}, FarnebackParams{}, {u.data(), w, h, w}, {v.data(), w, h, w});
+  for (auto _ : state)
+    f.compute({a.data(), w, h, w}, {b.data(), w, h, w}, FarnebackParams{}, {u.data(), w, h, w}, {v.data(), w, h, w});
+  set_flow_counters(state, w, h);
+}
+BENCHMARK(BM_Farneback_irtrack)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The tracker's use: one new frame per call, the previous frame's expansion reused.
+void BM_Farneback_irtrack_streaming(benchmark::State& state) {
+  if (!have_frames(state)) return;
+  const auto a = gray_of(frames()[0]), b = gray_of(frames()[1]);
+  const int w = frames()[0].cols, h = frames()[0].rows;
+  std::vector<float> u(a.size()), v(a.size());
+  ThreadPool pool(static_cast<int>(state.range(0)));
+  FarnebackFlow f;
+  f.set_thread_pool(&pool);
+  f.push_frame({a.data(), w, h, w}, FarnebackParams{});
+  f.compute_next({b.data(), w, h, w}, FarnebackParams{}, {u.data(), w, h, w}, {v.data(), w, h, w});  // untimed warm-up
+  bool flip = true;
+  for (auto _ : state) {
+    const auto& next = flip ? a : b;
+    f.compute_next({next.data(), w, h, w}, FarnebackParams{}, {u.data(), w, h, w}, {v.data(), w, h, w});
+    flip = !flip;
+  }
+  set_flow_counters(state, w, h);
+}
+BENCHMARK(BM_Farneback_irtrack_streaming)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Farneback_opencv(benchmark::State& state) {
+  if (!have_frames(state)) return;
+  const auto a = gray_of(frames()[0]), b = gray_of(frames()[1]);
+  const int w = frames()[0].cols, h = frames()[0].rows;
+  const cv::Mat ma(h, w, CV_8U, const_cast<uint8_t*>(a.data())), mb(h, w, CV_8U, const_cast<uint8_t*>(b.data()));
+  cv::Mat flow;
+  cv::setNumThreads(static_cast<int>(state.range(0)));
+  cv::calcOpticalFlowFarneback(ma, mb, flow, 0.5, 5, 9, 5, 5, 1.1, 0);  // untimed warm-up, as for irtrack
+  for (auto _ : state) cv::calcOpticalFlowFarneback(ma, mb, flow, 0.5, 5, 9, 5, 5, 1.1, 0);
+  cv::setNumThreads(1);
+  set_flow_counters(state, w, h);
+}
+BENCHMARK(BM_Farneback_opencv)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One frame from decoded BGR to the detector's float tensor: gray, then [g, d1, d2]
+// normalised (/255) into 3 x 512 x 640 floats; the history frames are already gray.
+void BM_GrayFdFusedInput(benchmark::State& state, Isa isa) {
+  if (!have_frames(state)) return;
+  if (!isa_available(isa)) {
+    state.SkipWithError("ISA not available on this CPU");
+    return;
+  }
+  const cv::Mat& bgr = frames()[2];
+  const int w = bgr.cols, h = bgr.rows;
+  const auto p1 = gray_of(frames()[1]), p2 = gray_of(frames()[0]);
+  std::vector<uint8_t> g(p1.size());
+  std::vector<float> tensor(3 * p1.size());
+  const DynamicsRowTable* rows = &dynamics_rows_for(isa);
+  FusedInputBuilder builder;
+  builder.set_rows(rows);
+  InputLayout layout;
+  layout.width = w;
+  layout.height = h;
+  for (auto _ : state) {
+    convert_to_gray({bgr.data, w, h, static_cast<ptrdiff_t>(bgr.step), PixelFormat::kBgr8}, {g.data(), w, h, w}, {}, rows);
+    builder.build_fd({g.data(), w, h, w}, {p1.data(), w, h, w}, {p2.data(), w, h, w}, layout, tensor.data());
+    benchmark::DoNotOptimize(tensor.data());
+  }
+  // Bytes written (the float tensor); the memcpy peer writes the same number of bytes.
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(tensor.size() * sizeof(float)));
+}
+BENCHMARK_CAPTURE(BM_GrayFdFusedInput, scalar, Isa::kScalar)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_GrayFdFusedInput, sse4, Isa::kSse4)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_GrayFdFusedInput, avx2, Isa::kAvx2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_GrayFdFusedInput, avx512, Isa::kAvx512)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+void BM_MemcpyTensorPeer(benchmark::State& state) {
+  const size_t bytes = 3 * 640 * 512 * sizeof(float);
+  std::vector<char> a(bytes, 1), b(bytes);
+  for (auto _ : state) {
+    std::memcpy(b.data(), a.data(), bytes);
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(bytes));
+}
+BENCHMARK(BM_MemcpyTensorPeer)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+}  // namespace
+}  // namespace irtrack
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  irtrack::bench::PeerRatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  std::printf("\nratios measured in this run (peer time / irtrack time):\n");
+  reporter.print_ratios({{"BM_Farneback_irtrack/threads:1/real_time", "BM_Farneback_opencv/threads:1/real_time"},
+                         {"BM_Farneback_irtrack/threads:2/real_time", "BM_Farneback_opencv/threads:2/real_time"},
+                         {"BM_Farneback_irtrack_streaming/threads:1/real_time", "BM_Farneback_opencv/threads:1/real_time"},
+                         {"BM_Farneback_irtrack_streaming/threads:2/real_time", "BM_Farneback_opencv/threads:2/real_time"}},
+                        "farneback 640x512");
+  reporter.print_ratios({{"BM_GrayFdFusedInput/avx512/real_time", "BM_MemcpyTensorPeer/real_time"},
+                         {"BM_GrayFdFusedInput/avx2/real_time", "BM_MemcpyTensorPeer/real_time"},
+                         {"BM_GrayFdFusedInput/scalar/real_time", "BM_MemcpyTensorPeer/real_time"}},
+                        "gray+FD+fused input vs memcpy of the tensor bytes");
+  benchmark::Shutdown();
+  return 0;
+}
