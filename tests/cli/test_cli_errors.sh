@@ -60,5 +60,30 @@ expect 1 "is not a directory" -- "$IRTRACK" score "$tmp/nothing" "$tmp/labels"
 printf '{"res": [[1, 2, 3]]}' > "$tmp/o/seq.json"
 expect 1 "seq.json: res[0]" -- "$IRTRACK" score "$tmp/o" "$tmp/labels"
 
+# dynamics (built with OpenCV): bad arguments and unreadable input; then a real run on a
+# folder of 8-bit PGM frames, checking every output file's size (header + payload).
+if "$IRTRACK" dynamics --help >/dev/null 2>&1; then
+  expect 2 "--mode must be fd or of" -- "$IRTRACK" dynamics --mode xx --video "$tmp" --output-dir "$tmp/d"
+  expect 2 "--video is required" -- "$IRTRACK" dynamics --mode fd --output-dir "$tmp/d"
+  expect 2 "--frames: expected A:B" -- "$IRTRACK" dynamics --mode fd --video "$tmp" --output-dir "$tmp/d" --frames 3
+  expect 2 "--save-flow needs --mode of" -- "$IRTRACK" dynamics --mode fd --video "$tmp" --output-dir "$tmp/d" --save-flow
+  expect 2 "unknown ISA" -- "$IRTRACK" dynamics --mode fd --video "$tmp" --output-dir "$tmp/d" --isa mmx
+  expect 1 "no such file or folder" -- "$IRTRACK" dynamics --mode fd --video "$tmp/none.avi" --output-dir "$tmp/d"
+  printf 'not a video' > "$tmp/bad.avi"
+  expect 1 "cannot open the video" -- "$IRTRACK" dynamics --mode of --video "$tmp/bad.avi" --output-dir "$tmp/d"
+  mkdir -p "$tmp/frames"
+  for t in 0 1 2 3; do
+    { printf 'P5\n32 24\n255\n'; head -c 768 /dev/urandom; } > "$tmp/frames/$t.pgm"
+  done
+  expect 0 "3 frames written" -- "$IRTRACK" dynamics --mode of --video "$tmp/frames" --output-dir "$tmp/d" --frames 1: --save-flow
+  for t in 1 2 3; do
+    [ "$(stat -c %s "$tmp/d/$t.npy")" -eq $((128 + 32 * 24 * 3)) ] || { echo "FAIL: $t.npy size"; fail=$((fail + 1)); }
+    [ "$(stat -c %s "$tmp/d/$t.flow.npy")" -eq $((128 + 32 * 24 * 2 * 4)) ] || { echo "FAIL: $t.flow.npy size"; fail=$((fail + 1)); }
+  done
+  [ -e "$tmp/d/0.npy" ] && { echo "FAIL: frame 0 written despite --frames 1:"; fail=$((fail + 1)); }
+  printf 'P5\n16 16\n255\n' > "$tmp/frames/4.pgm"; head -c 256 /dev/urandom >> "$tmp/frames/4.pgm"
+  expect 1 "frame size changed" -- "$IRTRACK" dynamics --mode fd --video "$tmp/frames" --output-dir "$tmp/d2"
+fi
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
