@@ -17,5 +17,6 @@ add_library(irtrack_formats STATIC
   formats/challenge_format.cpp
   formats/npy.cpp
   replay/fuse_replay.cpp
+  eval/tensor_compare.cpp
 )
 target_link_libraries(irtrack_formats PUBLIC irtrack_engine nlohmann_json::nlohmann_json)

@@ -28,7 +28,8 @@ irtrack_test(test_eval
 irtrack_test(test_formats
   formats/test_coco_detections.cpp
   formats/test_challenge_format.cpp
-  formats/test_frame_key.cpp)
+  formats/test_frame_key.cpp
+  formats/test_npy.cpp)
 irtrack_test(test_replay replay/test_replay.cpp)
 irtrack_test(test_framediff
   framediff/test_dynamics_rows.cpp

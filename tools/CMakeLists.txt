@@ -3,6 +3,7 @@ add_executable(irtrack
   irtrack/args.cpp
   irtrack/cmd_fuse.cpp
   irtrack/cmd_score.cpp
+  irtrack/cmd_compare.cpp
 )
 target_link_libraries(irtrack PRIVATE irtrack_formats)
 # Video decoding for `irtrack dynamics` is the only OpenCV use of the CLI.

@@ -60,6 +60,10 @@ expect 1 "is not a directory" -- "$IRTRACK" score "$tmp/nothing" "$tmp/labels"
 printf '{"res": [[1, 2, 3]]}' > "$tmp/o/seq.json"
 expect 1 "seq.json: res[0]" -- "$IRTRACK" score "$tmp/o" "$tmp/labels"
 
+# compare: usage and a file that is not .npy (real .npy files are compared below).
+expect 2 "usage: irtrack compare" -- "$IRTRACK" compare "$tmp/good.json"
+expect 1 "bad magic" -- "$IRTRACK" compare "$tmp/good.json" "$tmp/good.json"
+
 # dynamics (built with OpenCV): bad arguments and unreadable input; then a real run on a
 # folder of 8-bit PGM frames, checking every output file's size (header + payload).
 if "$IRTRACK" dynamics --help >/dev/null 2>&1; then
@@ -81,6 +85,9 @@ if "$IRTRACK" dynamics --help >/dev/null 2>&1; then
     [ "$(stat -c %s "$tmp/d/$t.flow.npy")" -eq $((128 + 32 * 24 * 2 * 4)) ] || { echo "FAIL: $t.flow.npy size"; fail=$((fail + 1)); }
   done
   [ -e "$tmp/d/0.npy" ] && { echo "FAIL: frame 0 written despite --frames 1:"; fail=$((fail + 1)); }
+  expect 0 "bit-identical 100.000000%" -- "$IRTRACK" compare "$tmp/d/1.npy" "$tmp/d/1.npy"
+  expect 0 "2304 elements (uint8)" -- "$IRTRACK" compare "$tmp/d/1.npy" "$tmp/d/2.npy"
+  expect 1 "dtypes differ: uint8 vs float32" -- "$IRTRACK" compare "$tmp/d/1.npy" "$tmp/d/1.flow.npy"
   printf 'P5\n16 16\n255\n' > "$tmp/frames/4.pgm"; head -c 256 /dev/urandom >> "$tmp/frames/4.pgm"
   expect 1 "frame size changed" -- "$IRTRACK" dynamics --mode fd --video "$tmp/frames" --output-dir "$tmp/d2"
 fi

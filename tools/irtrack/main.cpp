@@ -14,6 +14,8 @@ const char kUsage[] =
     "        replay NMS'd detections through WBF, best box and TC-Filtering\n"
     "  score RESULTS_DIR LABELS_DIR [--json]\n"
     "        Anti-UAV challenge score of result files against IR_label.json files\n"
+    "  compare A.npy B.npy\n"
+    "        max abs / rel / ULP difference and share of bit-identical elements\n"
     "  dynamics --mode fd|of --video PATH --output-dir DIR [options]\n"
     "        frame-difference or optical-flow detector inputs of a video, as .npy\n"
     "\n"
@@ -29,6 +31,7 @@ int main(int argc, char** argv) {
   const char* cmd = argv[1];
   if (!std::strcmp(cmd, "fuse")) return irtrack::cli::cmd_fuse(argc, argv);
   if (!std::strcmp(cmd, "score")) return irtrack::cli::cmd_score(argc, argv);
+  if (!std::strcmp(cmd, "compare")) return irtrack::cli::cmd_compare(argc, argv);
   if (!std::strcmp(cmd, "dynamics")) {
 #ifdef IRTRACK_TOOLS_HAVE_OPENCV
     return irtrack::cli::cmd_dynamics(argc, argv);
