@@ -2,7 +2,8 @@
 //
 // A family defines a struct of function pointers (its "table"), one scalar table and, in a
 // source compiled once per ISA through irtrack_add_isa_variants, one table per ISA named with
-// IRTRACK_ISA_FN. select_table() returns the table for the active ISA (kernels/common/isa.h).
+// IRTRACK_ISA_FN. IsaTables::select() returns the table for an ISA, falling back to the next
+// narrower one a family does not build (kernels/common/isa.h picks the active ISA).
 #pragma once
 
 #include "kernels/common/isa.h"

@@ -10,9 +10,12 @@
 //  * `iterations` rounds of: window average (box, or Gaussian with gaussian_window) of the
 //    motion matrices, 2x2 solve, matrix update with the new flow.
 // Differences that keep results within the tests' tolerance of OpenCV but are faster and
-// ISA-independent: separable blurs run vertical-then-horizontal, window sums are direct (not
-// running) float sums, and the horizontal expansion and the solve are in float32. All ISAs
-// and all thread counts give bit-identical flow.
+// ISA- and thread-independent: separable blurs run vertical-then-horizontal; the motion
+// matrices are made row by row inside the iteration sweep instead of stored; box sums are
+// float32 sliding sums restarted from a direct sum every 16 rows (OpenCV: float64 running
+// sums), and the solve is float32. The polynomial expansion keeps OpenCV's float/double mix
+// exactly, because its rounding residue is what the solve amplifies on rank-deficient
+// windows. All ISAs and all thread counts give bit-identical flow.
 #pragma once
 
 #include <vector>
