@@ -1,4 +1,12 @@
-find_package(GTest REQUIRED)
+# A cross build (the AArch64 NEON check) compiles GoogleTest from the sources Debian ships
+# in libgtest-dev, since the host's GoogleTest libraries are for the host.
+if(CMAKE_CROSSCOMPILING AND EXISTS /usr/src/googletest/CMakeLists.txt)
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+  add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)  # defines GTest::gtest(_main)
+else()
+  find_package(GTest REQUIRED)
+endif()
 include(GoogleTest)
 
 # Paths the tests read: committed fixtures, and the shared data set beside the clone.
@@ -10,7 +18,7 @@ function(irtrack_test name)
   target_compile_definitions(${name} PRIVATE
     IRTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IRTRACK_SHARED_DIR="${IRTRACK_SHARED_DIR}"
     IRTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
 endfunction()
 
 irtrack_test(test_boxes
@@ -30,7 +38,9 @@ irtrack_test(test_formats
   formats/test_challenge_format.cpp
   formats/test_frame_key.cpp
   formats/test_npy.cpp)
-irtrack_test(test_replay replay/test_replay.cpp)
+if(NOT CMAKE_CROSSCOMPILING)
+  irtrack_test(test_replay replay/test_replay.cpp)
+endif()
 irtrack_test(test_framediff
   framediff/test_dynamics_rows.cpp
   framediff/test_frame_dynamics.cpp

@@ -1,7 +1,7 @@
-// float32 <-> float64 conversions of whole xsimd batches, which xsimd 8.1 lacks: a float
-// batch becomes two double batches (low and high lanes) and back. Per-ISA intrinsics chosen
-// with `if constexpr` on the architecture (only the branch of the compiled ISA is
-// instantiated); a portable lane-by-lane fallback for any other architecture.
+// Batch operations xsimd 8.1 lacks or gets inexact: float32 <-> float64 halves, widening
+// integer loads, IEEE division. Per-ISA intrinsics chosen with `if constexpr` on the
+// architecture (only the branch of the compiled ISA is instantiated), with a portable
+// fallback for any other architecture.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +15,12 @@
 #define IRTRACK_X86_INTRINSICS 1
 #else
 #define IRTRACK_X86_INTRINSICS 0
+#endif
+#if defined(__aarch64__)
+#include <arm_neon.h>
+#define IRTRACK_NEON64_INTRINSICS 1
+#else
+#define IRTRACK_NEON64_INTRINSICS 0
 #endif
 
 namespace irtrack::simd {
@@ -76,7 +82,7 @@ inline xsimd::batch<float, A> from_double_halves(const xsimd::batch<double, A>& 
 template <class A, class T>
 inline xsimd::batch<float, A> load_uint_as_f32(const T* p) {
   static_assert(std::is_same<T, uint8_t>::value || std::is_same<T, uint16_t>::value, "uint8/uint16 only");
-  constexpr bool kU8 = std::is_same<T, uint8_t>::value;
+  [[maybe_unused]] constexpr bool kU8 = std::is_same<T, uint8_t>::value;
 #if IRTRACK_X86_INTRINSICS
   if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
     const __m512i i = kU8 ? _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)))
@@ -105,6 +111,21 @@ inline xsimd::batch<float, A> load_uint_as_f32(const T* p) {
     alignas(64) float out[n];
     for (size_t i = 0; i < n; ++i) out[i] = static_cast<float>(p[i]);
     return xsimd::batch<float, A>::load_aligned(out);
+  }
+}
+
+// IEEE float division. xsimd 8.1 divides float32 on AArch64 with a reciprocal estimate and
+// two Newton steps (not correctly rounded), which would break bit-equality with the scalar
+// reference; AArch64 has a true vector division, used here.
+template <class A>
+inline xsimd::batch<float, A> div_exact(const xsimd::batch<float, A>& a, const xsimd::batch<float, A>& b) {
+#if IRTRACK_NEON64_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::neon64>::value) {
+    return vdivq_f32(a, b);
+  } else
+#endif
+  {
+    return a / b;
   }
 }
 

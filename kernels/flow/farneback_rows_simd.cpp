@@ -264,7 +264,7 @@ void window_solve(const float* const e[5], const float* k, int m, float scale, f
     const fv g11 = window_sum(e[0], k, m, x) * vs, g12 = window_sum(e[1], k, m, x) * vs,
              g22 = window_sum(e[2], k, m, x) * vs, h1 = window_sum(e[3], k, m, x) * vs,
              h2 = window_sum(e[4], k, m, x) * vs;
-    const fv idet = one / (g11 * g22 - g12 * g12 + reg);
+    const fv idet = simd::div_exact<Arch>(one, g11 * g22 - g12 * g12 + reg);
     ((g11 * h2 - g12 * h1) * idet).store_unaligned(u + x);
     ((g22 * h1 - g12 * h2) * idet).store_unaligned(v + x);
   }

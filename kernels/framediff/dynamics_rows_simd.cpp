@@ -54,7 +54,7 @@ void normalize_u8(const uint8_t* src, float* dst, size_t n, float mean, float st
   const f32v vmean(mean), vstd(std);
   size_t i = 0;
   for (; i + kF32 <= n; i += kF32)
-    ((simd::load_uint_as_f32<Arch>(src + i) - vmean) / vstd).store_unaligned(dst + i);
+    simd::div_exact<Arch>(simd::load_uint_as_f32<Arch>(src + i) - vmean, vstd).store_unaligned(dst + i);
   dynamics_scalar::normalize_u8(src + i, dst + i, n - i, mean, std);
 }
 
@@ -68,9 +68,9 @@ void fd_normalize3(const uint8_t* cur, const uint8_t* prev, const uint8_t* prev2
     abs_diff(c, u8v::load_unaligned(prev + i)).store_aligned(d1);
     abs_diff(c, u8v::load_unaligned(prev2 + i)).store_aligned(d2);
     for (size_t k = 0; k < kU8; k += kF32) {
-      ((simd::load_uint_as_f32<Arch>(cur + i + k) - m0) / s0).store_unaligned(out[0] + i + k);
-      ((simd::load_uint_as_f32<Arch>(d1 + k) - m1) / s1).store_unaligned(out[1] + i + k);
-      ((simd::load_uint_as_f32<Arch>(d2 + k) - m2) / s2).store_unaligned(out[2] + i + k);
+      simd::div_exact<Arch>(simd::load_uint_as_f32<Arch>(cur + i + k) - m0, s0).store_unaligned(out[0] + i + k);
+      simd::div_exact<Arch>(simd::load_uint_as_f32<Arch>(d1 + k) - m1, s1).store_unaligned(out[1] + i + k);
+      simd::div_exact<Arch>(simd::load_uint_as_f32<Arch>(d2 + k) - m2, s2).store_unaligned(out[2] + i + k);
     }
   }
   float* const tail[3] = {out[0] + i, out[1] + i, out[2] + i};
