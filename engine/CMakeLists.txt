@@ -5,6 +5,9 @@ add_library(irtrack_engine STATIC
   tracker/gap_fill.cpp
   eval/antiuav_score.cpp
   eval/ap50.cpp
+  graph/graph.cpp
+  io/file_io.cpp
+  model/model_file.cpp
 )
 target_link_libraries(irtrack_engine PUBLIC irtrack_kernels)
 

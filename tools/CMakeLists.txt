@@ -4,6 +4,7 @@ add_executable(irtrack
   irtrack/cmd_fuse.cpp
   irtrack/cmd_score.cpp
   irtrack/cmd_compare.cpp
+  irtrack/cmd_info.cpp
 )
 target_link_libraries(irtrack PRIVATE irtrack_formats)
 # Video decoding for `irtrack dynamics` is the only OpenCV use of the CLI.

@@ -1,10 +1,11 @@
 // .npy reader and writer (see npy.h).
 #include "engine/formats/npy.h"
 
+#include <cstddef>
 #include <cstring>
 #include <limits>
 
-#include "engine/formats/json_file.h"
+#include "engine/io/file_io.h"
 
 namespace irtrack {
 namespace {

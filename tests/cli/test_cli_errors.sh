@@ -60,6 +60,12 @@ expect 1 "is not a directory" -- "$IRTRACK" score "$tmp/nothing" "$tmp/labels"
 printf '{"res": [[1, 2, 3]]}' > "$tmp/o/seq.json"
 expect 1 "seq.json: res[0]" -- "$IRTRACK" score "$tmp/o" "$tmp/labels"
 
+# info: damaged and foreign files (the loader's other failures are unit-tested).
+expect 2 "usage: irtrack info" -- "$IRTRACK" info
+expect 1 "bad magic" -- "$IRTRACK" info "$tmp/good.json"
+expect 1 "truncated model file" -- "$IRTRACK" info "$tmp/empty.json"
+expect 1 "cannot open" -- "$IRTRACK" info "$tmp/none.irm"
+
 # compare: usage and a file that is not .npy (real .npy files are compared below).
 expect 2 "usage: irtrack compare" -- "$IRTRACK" compare "$tmp/good.json"
 expect 1 "bad magic" -- "$IRTRACK" compare "$tmp/good.json" "$tmp/good.json"

@@ -3,7 +3,7 @@
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "IRTRACK_BUILD_FUZZ needs clang (libFuzzer)")
 endif()
-foreach(target fuzz_detection_readers)
+foreach(target fuzz_detection_readers fuzz_model_loader)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE irtrack_formats)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -7,11 +7,11 @@ seconds="${1:-20}"
 CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DIRTRACK_BUILD_FUZZ=ON -DIRTRACK_BUILD_TOOLS=OFF -DIRTRACK_BUILD_BENCH=OFF > build-fuzz.log 2>&1 \
   || { cat build-fuzz.log; exit 1; }
-targets=(fuzz_detection_readers)
+targets=(fuzz_detection_readers fuzz_model_loader)
 cmake --build build-fuzz --target "${targets[@]}" >> build-fuzz.log 2>&1 || { tail -50 build-fuzz.log; exit 1; }
 for t in "${targets[@]}"; do
   corpus=$(mktemp -d)
-  cp tests/fuzz/corpus/* "$corpus"/
+  cp tests/fuzz/corpus/"$t"/* "$corpus"/
   echo "fuzzing $t for ${seconds}s"
   ./build-fuzz/tests/fuzz/"$t" "$corpus" -max_total_time="$seconds" -max_len=4096 -print_final_stats=1 2>&1 | tail -4
   rm -rf "$corpus"

@@ -6,6 +6,7 @@ namespace irtrack::cli {
 int cmd_fuse(int argc, char** argv);
 int cmd_score(int argc, char** argv);
 int cmd_compare(int argc, char** argv);
+int cmd_info(int argc, char** argv);
 int cmd_dynamics(int argc, char** argv);  // built with OpenCV only (video decoding)
 
 }  // namespace irtrack::cli

@@ -14,6 +14,8 @@ const char kUsage[] =
     "        replay NMS'd detections through WBF, best box and TC-Filtering\n"
     "  score RESULTS_DIR LABELS_DIR [--json]\n"
     "        Anti-UAV challenge score of result files against IR_label.json files\n"
+    "  info MODEL.irm\n"
+    "        inputs, outputs, ops, parameters and metadata of a model file\n"
     "  compare A.npy B.npy\n"
     "        max abs / rel / ULP difference and share of bit-identical elements\n"
     "  dynamics --mode fd|of --video PATH --output-dir DIR [options]\n"
@@ -32,6 +34,7 @@ int main(int argc, char** argv) {
   if (!std::strcmp(cmd, "fuse")) return irtrack::cli::cmd_fuse(argc, argv);
   if (!std::strcmp(cmd, "score")) return irtrack::cli::cmd_score(argc, argv);
   if (!std::strcmp(cmd, "compare")) return irtrack::cli::cmd_compare(argc, argv);
+  if (!std::strcmp(cmd, "info")) return irtrack::cli::cmd_info(argc, argv);
   if (!std::strcmp(cmd, "dynamics")) {
 #ifdef IRTRACK_TOOLS_HAVE_OPENCV
     return irtrack::cli::cmd_dynamics(argc, argv);

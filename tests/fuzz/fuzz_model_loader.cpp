@@ -1,0 +1,22 @@
+// libFuzzer target over the model loader. Half the inputs are re-sealed (their checksum
+// recomputed) so the fuzzer reaches the graph parser instead of stopping at the checksum.
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string>
+
+#include "engine/model/model_file.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  std::string img(reinterpret_cast<const char*>(data + 1), size - 1);
+  if ((data[0] & 1) && img.size() >= 64) {
+    const uint64_t c = irtrack::fnv1a64(reinterpret_cast<const uint8_t*>(img.data()) + 64, img.size() - 64);
+    std::memcpy(&img[24], &c, 8);
+    const uint64_t n = img.size();
+    std::memcpy(&img[16], &n, 8);  // file bytes
+  }
+  irtrack::ModelFile m;
+  m.open_bytes(reinterpret_cast<const uint8_t*>(img.data()), img.size(), "fuzz");
+  return 0;
+}
