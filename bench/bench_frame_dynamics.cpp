@@ -49,6 +49,13 @@ void set_flow_counters(benchmark::State& state, int w, int h) {
   state.counters["MPix/s"] = benchmark::Counter(w * h * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// range(1): 1 = OpenCV's running float64 box sums (the default), 0 = float32 sliding sums.
+FarnebackParams params_of(const benchmark::State& state) {
+  FarnebackParams p;
+  p.opencv_box_sums = state.range(1) != 0;
+  return p;
+}
+
 void BM_Farneback_irtrack(benchmark::State& state) {
   if (!have_frames(state)) return;
   const auto a = gray_of(frames()[0]), b = gray_of(frames()[1]);
@@ -57,13 +64,14 @@ void BM_Farneback_irtrack(benchmark::State& state) {
   ThreadPool pool(static_cast<int>(state.range(0)));
   FarnebackFlow f;
   f.set_thread_pool(&pool);
+  const FarnebackParams p = params_of(state);
   // One untimed call: buffers are sized on the first frame (steady state allocates nothing).
-  f.compute({a.data(), w, h, w}, {b.data(), w, h, w}, FarnebackParams{}, {u.data(), w, h, w}, {v.data(), w, h, w});
-  for (auto _ : state)
-    f.compute({a.data(), w, h, w}, {b.data(), w, h, w}, FarnebackParams{}, {u.data(), w, h, w}, {v.data(), w, h, w});
+  f.compute({a.data(), w, h, w}, {b.data(), w, h, w}, p, {u.data(), w, h, w}, {v.data(), w, h, w});
+  for (auto _ : state) f.compute({a.data(), w, h, w}, {b.data(), w, h, w}, p, {u.data(), w, h, w}, {v.data(), w, h, w});
   set_flow_counters(state, w, h);
 }
-BENCHMARK(BM_Farneback_irtrack)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Farneback_irtrack)->ArgNames({"threads", "opencv_sums"})->ArgsProduct({{1, 2}, {1, 0}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The tracker's use: one new frame per call, the previous frame's expansion reused.
 void BM_Farneback_irtrack_streaming(benchmark::State& state) {
@@ -74,17 +82,19 @@ void BM_Farneback_irtrack_streaming(benchmark::State& state) {
   ThreadPool pool(static_cast<int>(state.range(0)));
   FarnebackFlow f;
   f.set_thread_pool(&pool);
-  f.push_frame({a.data(), w, h, w}, FarnebackParams{});
-  f.compute_next({b.data(), w, h, w}, FarnebackParams{}, {u.data(), w, h, w}, {v.data(), w, h, w});  // untimed warm-up
+  const FarnebackParams p = params_of(state);
+  f.push_frame({a.data(), w, h, w}, p);
+  f.compute_next({b.data(), w, h, w}, p, {u.data(), w, h, w}, {v.data(), w, h, w});  // untimed warm-up
   bool flip = true;
   for (auto _ : state) {
     const auto& next = flip ? a : b;
-    f.compute_next({next.data(), w, h, w}, FarnebackParams{}, {u.data(), w, h, w}, {v.data(), w, h, w});
+    f.compute_next({next.data(), w, h, w}, p, {u.data(), w, h, w}, {v.data(), w, h, w});
     flip = !flip;
   }
   set_flow_counters(state, w, h);
 }
-BENCHMARK(BM_Farneback_irtrack_streaming)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Farneback_irtrack_streaming)->ArgNames({"threads", "opencv_sums"})->ArgsProduct({{1, 2}, {1, 0}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Farneback_opencv(benchmark::State& state) {
   if (!have_frames(state)) return;
@@ -151,11 +161,14 @@ int main(int argc, char** argv) {
   irtrack::bench::PeerRatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   std::printf("\nratios measured in this run (peer time / irtrack time):\n");
-  reporter.print_ratios({{"BM_Farneback_irtrack/threads:1/real_time", "BM_Farneback_opencv/threads:1/real_time"},
-                         {"BM_Farneback_irtrack/threads:2/real_time", "BM_Farneback_opencv/threads:2/real_time"},
-                         {"BM_Farneback_irtrack_streaming/threads:1/real_time", "BM_Farneback_opencv/threads:1/real_time"},
-                         {"BM_Farneback_irtrack_streaming/threads:2/real_time", "BM_Farneback_opencv/threads:2/real_time"}},
-                        "farneback 640x512");
+  std::vector<std::pair<std::string, std::string>> flow_pairs;
+  for (const char* kind : {"BM_Farneback_irtrack", "BM_Farneback_irtrack_streaming"})
+    for (int threads : {1, 2})
+      for (int sums : {1, 0})
+        flow_pairs.push_back({std::string(kind) + "/threads:" + std::to_string(threads) + "/opencv_sums:" +
+                                  std::to_string(sums) + "/real_time",
+                              "BM_Farneback_opencv/threads:" + std::to_string(threads) + "/real_time"});
+  reporter.print_ratios(flow_pairs, "farneback 640x512");
   reporter.print_ratios({{"BM_GrayFdFusedInput/avx512/real_time", "BM_MemcpyTensorPeer/real_time"},
                          {"BM_GrayFdFusedInput/avx2/real_time", "BM_MemcpyTensorPeer/real_time"},
                          {"BM_GrayFdFusedInput/scalar/real_time", "BM_MemcpyTensorPeer/real_time"}},

@@ -235,6 +235,68 @@ void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
   std::swap(v_, nv_);
 }
 
+void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
+  const int w = u_.w, h = u_.h;
+  for (int p = 0; p < 5; ++p) m_[p].resize(w, h);
+  // Matrices of the current flow, as planes: the running sums below start at row 0 in every
+  // thread, which must not recompute them.
+  parallel_rows(h, [&](int y0, int y1, Scratch&) {
+    for (int y = y0; y < y1; ++y) {
+      FlowMatricesRow row;
+      for (int p = 0; p < 5; ++p) {
+        row.r0[p] = r0_[p].row(y);
+        row.r1[p] = r1_[p].row(0);
+        row.m[p] = m_[p].row(y);
+      }
+      row.r1_stride = w;
+      row.u = u_.row(y);
+      row.v = v_.row(y);
+      row.width = w;
+      row.height = h;
+      row.y = y;
+      t_->update_matrices(row);
+    }
+  });
+  const double scale = 1.0 / (winsize * winsize);
+  // OpenCV's running float64 box sums, started at row 0 whatever the chunk (the vertical
+  // part is cheap to replay), so every thread count gives OpenCV's rounding, bit for bit.
+  parallel_rows(h, [&](int y0, int y1, Scratch& s) {
+    double* vs[5];
+    double* gs[5];
+    for (int p = 0; p < 5; ++p) {
+      grow(&s.vsum[p], w + 2 * (m + 1));
+      grow(&s.gsum[p], w);
+      vs[p] = s.vsum[p].data() + (m + 1);
+      gs[p] = s.gsum[p].data();
+    }
+    grow(&s.ptrs, 5 * std::max(m, 1));
+    for (int p = 0; p < 5; ++p)
+      for (int k = 0; k < m; ++k) s.ptrs[static_cast<size_t>(p * m + k)] = m_[p].row(std::min(k, h - 1));
+    if (m > 0) t_->vsum_init_f64(vs, s.ptrs.data(), m, w);
+    else
+      for (int p = 0; p < 5; ++p) std::fill(vs[p], vs[p] + w, 0.0);
+    for (int y = 0; y < y1; ++y) {
+      const float* add[5];
+      const float* sub[5];
+      for (int p = 0; p < 5; ++p) {
+        add[p] = m_[p].row(std::min(y + m, h - 1));
+        sub[p] = m_[p].row(std::max(y - m - 1, 0));
+      }
+      t_->vsum_slide_f64(vs, add, sub, w);
+      if (y < y0) continue;
+      for (int p = 0; p < 5; ++p)
+        for (int i = 1; i <= m + 1; ++i) {
+          vs[p][-i] = vs[p][0];
+          vs[p][w - 1 + i] = vs[p][w - 1];
+        }
+      const double* const cvs[5] = {vs[0], vs[1], vs[2], vs[3], vs[4]};
+      t_->box_hsum_f64(cvs, m, gs, w);
+      const double* const cgs[5] = {gs[0], gs[1], gs[2], gs[3], gs[4]};
+      t_->solve_f64(cgs, scale, u_.row(y), v_.row(y), w);
+    }
+  });
+}
+
 bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
   const double key[6] = {static_cast<double>(W), static_cast<double>(H), p.pyr_scale,
                          static_cast<double>(p.levels), static_cast<double>(p.winsize),
@@ -420,8 +482,10 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
     r1_ = &level_r_[1 - prev_slot_][5 * li];
     // Each iteration: matrices from the current flow, window average, solve (OpenCV's
     // UpdateMatrices + UpdateFlow, fused into one sweep).
-    for (int it = 0; it < p.iterations; ++it)
-      iterate(m, p.gaussian_window ? 1.0f : box_scale, p.gaussian_window ? window_.data() : nullptr);
+    for (int it = 0; it < p.iterations; ++it) {
+      if (!p.gaussian_window && p.opencv_box_sums) iterate_opencv_box(m, p.winsize);
+      else iterate(m, p.gaussian_window ? 1.0f : box_scale, p.gaussian_window ? window_.data() : nullptr);
+    }
     std::swap(u_, pu_);
     std::swap(v_, pv_);
   }

@@ -36,6 +36,10 @@ struct FarnebackParams {
   double poly_sigma = 1.1;
   bool gaussian_window = false;   // OPTFLOW_FARNEBACK_GAUSSIAN
   bool use_initial_flow = false;  // OPTFLOW_USE_INITIAL_FLOW: u, v hold the initial flow
+  // Box window only: OpenCV's running float64 sums (its rounding, bit for bit) instead of the
+  // faster float32 sliding sums. Matters on rank-deficient windows, where the solve
+  // amplifies rounding and OpenCV's flow is set by its sums' drift (see the file comment).
+  bool opencv_box_sums = true;
 };
 
 using FloatPlane = PlaneView<float>;
@@ -77,6 +81,8 @@ class FarnebackFlow {
   struct Scratch {
     std::vector<float> a, b, c, d, ext[5];
     std::vector<float> ring[5];  // motion-matrix rows of the fused iteration sweep
+    std::vector<double> vsum[5]; // running vertical sums of the OpenCV-compatible box
+    std::vector<double> gsum[5]; // its horizontal running sums of one row
     std::vector<const float*> ptrs;
   };
 
@@ -102,6 +108,8 @@ class FarnebackFlow {
   void poly_expand(const Plane& img, Plane* r);
   // One Farneback iteration at the current level: (u_, v_) -> new flow in (u_, v_).
   void iterate(int m, float scale, const float* kernel);
+  // The same iteration with OpenCV's running float64 box sums (matrices stored as planes).
+  void iterate_opencv_box(int m, int winsize);
 
   const FarnebackRowTable* rows_ = nullptr;
   const FarnebackRowTable* t_ = nullptr;  // resolved for the current call
@@ -119,6 +127,7 @@ class FarnebackFlow {
   const Plane* r1_ = nullptr;
   Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
   Plane nu_, nv_;          // the flow an iteration writes
+  Plane m_[5];             // motion matrices (OpenCV-compatible box only)
   std::vector<Level> levels_;  // [0] full resolution ... [back] coarsest
   double level_key_[6] = {-1, -1, -1, -1, -1, -1};
   std::vector<float> window_;  // Gaussian window weights (gaussian_window only)

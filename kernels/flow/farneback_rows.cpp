@@ -32,6 +32,15 @@ void window_solve(const float* const e[5], const float* k, int m, float scale, f
   fs::window_solve(e, k, m, scale, u, v, 0, n);
 }
 
+void vsum_init_f64(double* const vsum[5], const float* const* rows, int m, int n) {
+  fs::vsum_init_f64(vsum, rows, m, 0, n);
+}
+void vsum_slide_f64(double* const vsum[5], const float* const add[5], const float* const sub[5], int n) {
+  fs::vsum_slide_f64(vsum, add, sub, 0, n);
+}
+void solve_f64(const double* const g[5], double scale, float* u, float* v, int n) {
+  fs::solve_f64(g, scale, u, v, 0, n);
+}
 void minmax(const float* src, int n, float* lo, float* hi) { fs::minmax(src, 0, n, lo, hi); }
 void scale_to_u8(const float* src, uint8_t* dst, int n, float a, float b) { fs::scale_to_u8(src, dst, 0, n, a, b); }
 
@@ -42,7 +51,9 @@ IRTRACK_DECLARE_ISA_TABLES(FarnebackRowTable, farneback_rows_table)
 const FarnebackRowTable& farneback_rows_reference() {
   static const FarnebackRowTable table{&sym_vertical,    &sym_horizontal, &poly_vertical, &poly_horizontal,
                                        &update_matrices, &box_vertical,   &box_slide,
-                                       &window_solve,    &minmax,         &scale_to_u8};
+                                       &window_solve,    &vsum_init_f64,  &vsum_slide_f64,
+                                       &fs::box_hsum_f64, &solve_f64,     &minmax,
+                                       &scale_to_u8};
   return table;
 }
 

@@ -50,6 +50,18 @@ struct FarnebackRowTable {
   // idet = 1 / (g11*g22 - g12^2 + 1e-3), after scaling the sums by `scale`.
   void (*window_solve)(const float* const e[5], const float* k, int m, float scale, float* u,
                        float* v, int n);
+  // OpenCV-compatible box window (FarnebackUpdateFlow_Blur's running float64 sums):
+  // vsum[p][x] = float64(rows[p][0][x] * float(m + 2)) + rows[p][1..m-1][x]
+  // (rows holds 5 x m row pointers), then per image row
+  // vsum[p][x] += float64(add[p][x] - sub[p][x]) (the difference in float32, as OpenCV).
+  void (*vsum_init_f64)(double* const vsum[5], const float* const* rows, int m, int n);
+  void (*vsum_slide_f64)(double* const vsum[5], const float* const add[5], const float* const sub[5], int n);
+  // The horizontal running sums over vsum rows extended by m + 1 (replicated) on each side,
+  // into g[p][x]. Sequential along x by nature (a running sum), so every ISA uses this one
+  // scalar definition; its five chains are independent, which is what keeps it fast.
+  void (*box_hsum_f64)(const double* const vsum[5], int m, double* const g[5], int n);
+  // OpenCV's float64 2x2 solve of the box sums g (scaled by `scale`) into the flow row.
+  void (*solve_f64)(const double* const g[5], double scale, float* u, float* v, int n);
   // Running min and max over a row (updates *lo, *hi).
   void (*minmax)(const float* src, int n, float* lo, float* hi);
   // dst = trunc(clamp(src * a + b, 0, 255)) in float32 (no contraction): the uint8 map of a
@@ -232,6 +244,46 @@ inline void window_solve(const float* const e[5], const float* k, int m, float s
                 g22 = window_sum(e[2], k, m, x) * scale, h1 = window_sum(e[3], k, m, x) * scale,
                 h2 = window_sum(e[4], k, m, x) * scale;
     solve_pixel(g11, g12, g22, h1, h2, u + x, v + x);
+  }
+}
+
+inline void vsum_init_f64(double* const vsum[5], const float* const* rows, int m, int begin, int end) {
+  for (int p = 0; p < 5; ++p) {
+    const float* const* r = rows + p * m;
+    for (int x = begin; x < end; ++x) {
+      double s = static_cast<double>(r[0][x] * static_cast<float>(m + 2));
+      for (int k = 1; k < m; ++k) s += static_cast<double>(r[k][x]);
+      vsum[p][x] = s;
+    }
+  }
+}
+
+inline void vsum_slide_f64(double* const vsum[5], const float* const add[5], const float* const sub[5],
+                           int begin, int end) {
+  for (int p = 0; p < 5; ++p)
+    for (int x = begin; x < end; ++x) vsum[p][x] += static_cast<double>(add[p][x] - sub[p][x]);
+}
+
+inline void box_hsum_f64(const double* const vs[5], int m, double* const g[5], int n) {
+  double run[5];
+  for (int p = 0; p < 5; ++p) {
+    run[p] = vs[p][0] * (m + 2);
+    for (int x = 1; x < m; ++x) run[p] += vs[p][x];
+  }
+  for (int x = 0; x < n; ++x)
+    for (int p = 0; p < 5; ++p) {
+      run[p] += vs[p][x + m] - vs[p][x - m - 1];
+      g[p][x] = run[p];
+    }
+}
+
+inline void solve_f64(const double* const g[5], double scale, float* u, float* v, int begin, int end) {
+  for (int x = begin; x < end; ++x) {
+    const double g11 = g[0][x] * scale, g12 = g[1][x] * scale, g22 = g[2][x] * scale, h1 = g[3][x] * scale,
+                 h2 = g[4][x] * scale;
+    const double idet = 1.0 / (g11 * g22 - g12 * g12 + 1e-3);
+    u[x] = static_cast<float>((g11 * h2 - g12 * h1) * idet);
+    v[x] = static_cast<float>((g22 * h1 - g12 * h2) * idet);
   }
 }
 

@@ -271,6 +271,61 @@ void window_solve(const float* const e[5], const float* k, int m, float scale, f
   fs::window_solve(e, k, m, scale, u, v, x, n);
 }
 
+void vsum_init_f64(double* const vsum[5], const float* const* rows, int m, int n) {
+  using dv = xsimd::batch<double, Arch>;
+  const fv k(static_cast<float>(m + 2));
+  int x = 0;
+  for (; x + kL <= n; x += kL)
+    for (int p = 0; p < 5; ++p) {
+      const float* const* r = rows + p * m;
+      dv lo, hi, a, b;
+      simd::to_double_halves<Arch>(ld(r[0] + x) * k, &lo, &hi);
+      for (int j = 1; j < m; ++j) {
+        simd::to_double_halves<Arch>(ld(r[j] + x), &a, &b);
+        lo = lo + a;
+        hi = hi + b;
+      }
+      lo.store_unaligned(vsum[p] + x);
+      hi.store_unaligned(vsum[p] + x + kL / 2);
+    }
+  fs::vsum_init_f64(vsum, rows, m, x, n);
+}
+
+void vsum_slide_f64(double* const vsum[5], const float* const add[5], const float* const sub[5], int n) {
+  using dv = xsimd::batch<double, Arch>;
+  int x = 0;
+  for (; x + kL <= n; x += kL)
+    for (int p = 0; p < 5; ++p) {
+      dv lo, hi;
+      simd::to_double_halves<Arch>(ld(add[p] + x) - ld(sub[p] + x), &lo, &hi);
+      (dv::load_unaligned(vsum[p] + x) + lo).store_unaligned(vsum[p] + x);
+      (dv::load_unaligned(vsum[p] + x + kL / 2) + hi).store_unaligned(vsum[p] + x + kL / 2);
+    }
+  fs::vsum_slide_f64(vsum, add, sub, x, n);
+}
+
+void solve_f64(const double* const g[5], double scale, float* u, float* v, int n) {
+  using dv = xsimd::batch<double, Arch>;
+  constexpr int kD = static_cast<int>(dv::size);
+  const dv s(scale), reg(1e-3), one(1.0);
+  int x = 0;
+  for (; x + 2 * kD <= n; x += 2 * kD) {
+    dv uu[2], vv[2];
+    for (int h = 0; h < 2; ++h) {
+      const int o = x + h * kD;
+      const dv g11 = dv::load_unaligned(g[0] + o) * s, g12 = dv::load_unaligned(g[1] + o) * s,
+               g22 = dv::load_unaligned(g[2] + o) * s, h1 = dv::load_unaligned(g[3] + o) * s,
+               h2 = dv::load_unaligned(g[4] + o) * s;
+      const dv idet = one / (g11 * g22 - g12 * g12 + reg);
+      uu[h] = (g11 * h2 - g12 * h1) * idet;
+      vv[h] = (g22 * h1 - g12 * h2) * idet;
+    }
+    simd::from_double_halves<Arch>(uu[0], uu[1]).store_unaligned(u + x);
+    simd::from_double_halves<Arch>(vv[0], vv[1]).store_unaligned(v + x);
+  }
+  fs::solve_f64(g, scale, u, v, x, n);
+}
+
 void minmax(const float* src, int n, float* lo, float* hi) {
   int x = 0;
   if (n >= kL) {
@@ -308,7 +363,9 @@ void scale_to_u8(const float* src, uint8_t* dst, int n, float a, float b) {
 const FarnebackRowTable* IRTRACK_ISA_FN(farneback_rows_table)() {
   static const FarnebackRowTable table{&sym_vertical,    &sym_horizontal, &poly_vertical, &poly_horizontal,
                                        &update_matrices, &box_vertical,   &box_slide,
-                                       &window_solve,    &minmax,         &scale_to_u8};
+                                       &window_solve,    &vsum_init_f64,  &vsum_slide_f64,
+                                       &fs::box_hsum_f64, &solve_f64,     &minmax,
+                                       &scale_to_u8};
   return &table;
 }
 

@@ -45,11 +45,13 @@ Flow run(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, in
 }
 
 TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
-  struct Case { int w, h; bool gaussian; int poly_n; };
-  for (const Case c : {Case{16, 16, false, 5}, Case{37, 23, false, 5}, Case{80, 64, true, 7}, Case{160, 128, false, 5}}) {
+  struct Case { int w, h; bool gaussian; int poly_n; bool opencv_sums; };
+  for (const Case c : {Case{16, 16, false, 5, true}, Case{37, 23, false, 5, true}, Case{80, 64, true, 7, true},
+                       Case{160, 128, false, 5, true}, Case{160, 128, false, 5, false}, Case{37, 23, false, 7, false}}) {
     const auto a = texture(c.w, c.h, 0, 0, 1), b = texture(c.w, c.h, 1.3, -0.7, 1);
     FarnebackParams p;
     p.gaussian_window = c.gaussian;
+    p.opencv_box_sums = c.opencv_sums;
     p.poly_n = c.poly_n;
     p.poly_sigma = c.poly_n == 7 ? 1.5 : 1.1;
     const Flow ref = run(a, b, c.w, c.h, p, &farneback_rows_reference(), nullptr);
@@ -66,6 +68,7 @@ TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
 
 TEST(Farneback, StreamingGivesTheSameBitsAsPairs) {
   const int w = 96, h = 80;
+  // (Default parameters: OpenCV's running box sums.)
   std::vector<std::vector<uint8_t>> frames;
   for (int t = 0; t < 4; ++t) frames.push_back(texture(w, h, 0.6 * t, -0.4 * t, 7));
   FarnebackFlow stream;

@@ -129,16 +129,18 @@ TEST(FarnebackVsOpenCV, RealFramePairsOfEveryClip) {
     for (int base : {0, 3})
       for (int k : {1, 2}) {  // gap 1 (frames base, base+1) and gap 3 (base, base+2 -> t+3)
         const int t0 = frames[static_cast<size_t>(base)], t1 = frames[static_cast<size_t>(base + k)];
-        const Stats s = compare(g[static_cast<size_t>(base)], g[static_cast<size_t>(base + k)], FarnebackParams{});
-        // Known deviation, kept visible: in clip07 250 -> 253 the minimum of u sits on the
-        // reticle overlay, where the window matrix is rank-deficient (structure constant
-        // along x) and the solve amplifies rounding ~1000x. There OpenCV's result is set by
-        // the drift of its running float64 box sums (at (513, 253): its g22 sum is 2.89e-4,
-        // the exact sum 3.61e-4), which irtrack's drift-free sums do not reproduce; the
-        // extreme moves, so the min-max map shifts as a whole. EPE criteria still hold.
-        const bool known_extreme_deviation = std::string(clip) == "clip07" && t0 == 250 && t1 == 253;
-        expect_close(s, std::string(clip) + " t=" + std::to_string(t0) + " gap " + std::to_string(t1 - t0),
-                     !known_extreme_deviation);
+        const std::string what = std::string(clip) + " t=" + std::to_string(t0) + " gap " + std::to_string(t1 - t0);
+        // The default (OpenCV's running float64 box sums): every criterion, maps included.
+        expect_close(compare(g[static_cast<size_t>(base)], g[static_cast<size_t>(base + k)], FarnebackParams{}), what);
+        // The faster float32 sliding sums: the endpoint criteria. Their maps can shift where a
+        // flow extreme sits on a rank-deficient window (a reticle line, constant along x),
+        // where the solve amplifies rounding ~1000x and OpenCV's value is its own sums' drift
+        // (clip07 250 -> 253: at (513, 253) OpenCV's g22 sum is 2.89e-4, the exact sum
+        // 3.61e-4), so maps are not asserted for them.
+        FarnebackParams fast;
+        fast.opencv_box_sums = false;
+        expect_close(compare(g[static_cast<size_t>(base)], g[static_cast<size_t>(base + k)], fast), what + " (fast sums)",
+                     /*check_maps=*/false);
       }
   }
 }

@@ -91,6 +91,33 @@ TEST(FarnebackRows, WindowKernelsAndNormalisationMatchTheReferenceOnEveryIsa) {
         ASSERT_TRUE(same_bits(want.row(5), got.row(5), n)) << isa_name(isa) << " window_solve u n=" << n;
         ASSERT_TRUE(same_bits(want.row(6), got.row(6), n)) << isa_name(isa) << " window_solve v";
       }
+      // OpenCV-compatible float64 box sums.
+      std::vector<double> vref(5 * (n + 12)), vgot(5 * (n + 12)), gref(5 * n);
+      double* vr[5];
+      double* vg[5];
+      double* gr[5];
+      for (int p = 0; p < 5; ++p) {
+        vr[p] = vref.data() + p * (n + 12) + 6;
+        vg[p] = vgot.data() + p * (n + 12) + 6;
+        gr[p] = gref.data() + p * n;
+      }
+      ref.vsum_init_f64(vr, rows.data(), 4, n);
+      t.vsum_init_f64(vg, rows.data(), 4, n);
+      ref.vsum_slide_f64(vr, add, sub, n);
+      t.vsum_slide_f64(vg, add, sub, n);
+      ASSERT_EQ(0, std::memcmp(vref.data(), vgot.data(), vref.size() * sizeof(double))) << isa_name(isa) << " vsum n=" << n;
+      for (int p = 0; p < 5; ++p)
+        for (int i = 1; i <= 5; ++i) {
+          vr[p][-i] = vr[p][0];
+          vr[p][n - 1 + i] = vr[p][n - 1];
+        }
+      const double* cv[5] = {vr[0], vr[1], vr[2], vr[3], vr[4]};
+      ref.box_hsum_f64(cv, 4, gr, n);  // one scalar definition for every ISA (a running sum)
+      const double* cg[5] = {gr[0], gr[1], gr[2], gr[3], gr[4]};
+      ref.solve_f64(cg, 1.0 / 81, want.row(5), want.row(6), n);
+      t.solve_f64(cg, 1.0 / 81, got.row(5), got.row(6), n);
+      ASSERT_TRUE(same_bits(want.row(5), got.row(5), n)) << isa_name(isa) << " solve_f64 u n=" << n;
+      ASSERT_TRUE(same_bits(want.row(6), got.row(6), n)) << isa_name(isa) << " solve_f64 v";
       float lo1 = INFINITY, hi1 = -INFINITY, lo2 = INFINITY, hi2 = -INFINITY;
       ref.minmax(in.row(20), n, &lo1, &hi1);
       t.minmax(in.row(20), n, &lo2, &hi2);
