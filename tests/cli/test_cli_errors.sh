@@ -77,6 +77,7 @@ if "$IRTRACK" dynamics --help >/dev/null 2>&1; then
   expect 2 "--video is required" -- "$IRTRACK" dynamics --mode fd --output-dir "$tmp/d"
   expect 2 "--frames: expected A:B" -- "$IRTRACK" dynamics --mode fd --video "$tmp" --output-dir "$tmp/d" --frames 3
   expect 2 "--save-flow needs --mode of" -- "$IRTRACK" dynamics --mode fd --video "$tmp" --output-dir "$tmp/d" --save-flow
+  expect 2 "--flow-sums must be opencv or fast" -- "$IRTRACK" dynamics --mode of --video "$tmp" --output-dir "$tmp/d" --flow-sums x
   expect 2 "unknown ISA" -- "$IRTRACK" dynamics --mode fd --video "$tmp" --output-dir "$tmp/d" --isa mmx
   expect 1 "no such file or folder" -- "$IRTRACK" dynamics --mode fd --video "$tmp/none.avi" --output-dir "$tmp/d"
   printf 'not a video' > "$tmp/bad.avi"
@@ -92,6 +93,12 @@ if "$IRTRACK" dynamics --help >/dev/null 2>&1; then
   done
   [ -e "$tmp/d/0.npy" ] && { echo "FAIL: frame 0 written despite --frames 1:"; fail=$((fail + 1)); }
   expect 0 "bit-identical 100.000000%" -- "$IRTRACK" compare "$tmp/d/1.npy" "$tmp/d/1.npy"
+  # The flow must not depend on the thread count or the ISA (bit for bit), in both sum modes.
+  for sums in opencv fast; do
+    expect 0 "3 frames written" -- "$IRTRACK" dynamics --mode of --video "$tmp/frames" --output-dir "$tmp/t1" --frames 1:4 --save-flow --flow-sums $sums
+    expect 0 "3 frames written" -- "$IRTRACK" dynamics --mode of --video "$tmp/frames" --output-dir "$tmp/t2" --frames 1:4 --save-flow --flow-sums $sums --threads 2 --isa scalar
+    expect 0 "bit-identical 100.000000%" -- "$IRTRACK" compare "$tmp/t1/3.flow.npy" "$tmp/t2/3.flow.npy"
+  done
   expect 0 "2304 elements (uint8)" -- "$IRTRACK" compare "$tmp/d/1.npy" "$tmp/d/2.npy"
   expect 1 "dtypes differ: uint8 vs float32" -- "$IRTRACK" compare "$tmp/d/1.npy" "$tmp/d/1.flow.npy"
   printf 'P5\n16 16\n255\n' > "$tmp/frames/4.pgm"; head -c 256 /dev/urandom >> "$tmp/frames/4.pgm"

@@ -28,6 +28,9 @@ const char kHelp[] =
     "                   empty); earlier frames are still read so frame A has its history\n"
     "  --save-flow      (of) also write DIR/<t>.flow.npy, HxWx2 float32 (u, v), flow t-1 -> t\n"
     "  --threads N      worker threads for the flow (default 1)\n"
+    "  --flow-sums opencv|fast  box sums of the flow: OpenCV's float64 running sums\n"
+    "                   (default; its maps, bit for bit in its rounding) or float32 sliding\n"
+    "                   sums (faster; maps may shift on rank-deficient windows)\n"
     "  --isa NAME       force scalar|sse4|avx2|avx512|neon kernels\n"
     "writes DIR/<t>.npy, the HxWx3 uint8 input image: [g, |g-g1|, |g-g2|] (fd) or\n"
     "[g, v, u] (of; each flow component min-max normalised to 0..255, truncated).\n"
@@ -108,7 +111,7 @@ void interleave3(const uint8_t* a, const uint8_t* b, const uint8_t* c, size_t n,
 
 int cmd_dynamics(int argc, char** argv) {
   ArgSpec spec;
-  spec.value_flags = {"--mode", "--video", "--frames", "--output-dir", "--threads", "--isa"};
+  spec.value_flags = {"--mode", "--video", "--frames", "--output-dir", "--threads", "--isa", "--flow-sums"};
   spec.switches = {"--save-flow", "--help"};
   Args args;
   Status st = parse_args(argc, argv, 2, spec, &args);
@@ -131,6 +134,8 @@ int cmd_dynamics(int argc, char** argv) {
     if (st.ok()) st = set_isa_override(isa);
   }
   if (st.ok() && args.switches.count("--save-flow") && mode != "of") st = Status::Error("--save-flow needs --mode of");
+  const std::string sums = args.get("--flow-sums", "opencv");
+  if (st.ok() && sums != "opencv" && sums != "fast") st = Status::Error("--flow-sums must be opencv or fast");
   if (!st.ok()) {
     std::fprintf(stderr, "irtrack dynamics: %s\n\n%s", st.message().c_str(), kHelp);
     return 2;
@@ -151,7 +156,8 @@ int cmd_dynamics(int argc, char** argv) {
   ThreadPool pool(static_cast<int>(threads));
   FarnebackFlow flow;
   flow.set_thread_pool(&pool);
-  const FarnebackParams params;  // the paper's: 0.5, 5, 9, 5, 5, 1.1, flags 0
+  FarnebackParams params;  // the paper's: 0.5, 5, 9, 5, 5, 1.1, flags 0
+  params.opencv_box_sums = sums == "opencv";
   FrameHistory history;
   cv::Mat frame;
   std::vector<uint8_t> gray, d1, d2, v8, u8, hwc;
