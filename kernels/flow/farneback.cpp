@@ -260,7 +260,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   const double scale = 1.0 / (winsize * winsize);
   // OpenCV's running float64 box sums, started at row 0 whatever the chunk (the vertical
   // part is cheap to replay), so every thread count gives OpenCV's rounding, bit for bit.
-  parallel_rows(h, [&](int y0, int y1, Scratch& s) {
+  const auto chunk = [&](int y0, int y1, Scratch& s) {
     double* vs[5];
     double* gs[5];
     for (int p = 0; p < 5; ++p) {
@@ -294,7 +294,37 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
       const double* const cgs[5] = {gs[0], gs[1], gs[2], gs[3], gs[4]};
       t_->solve_f64(cgs, scale, u_.row(y), v_.row(y), w);
     }
-  });
+  };
+  const int threads = pool_ ? pool_->threads() : 1;
+  if (threads == 1 || h < 2 * threads) {
+    parallel_rows(h, chunk);
+    return;
+  }
+  // Later chunks also replay the vertical sums above them, so they get fewer rows: with a
+  // replayed row costing kReplay of a solved one, chunk i ends where the work before it
+  // (its rows plus its replay) reaches (i + 1) / threads of the total.
+  constexpr double kReplay = 0.25;
+  std::vector<int>& bounds = chunk_bounds_;
+  bounds.assign(static_cast<size_t>(threads + 1), h);
+  bounds[0] = 0;
+  double lo = 0, hi = static_cast<double>(h) * (1 + kReplay);
+  for (int step = 0; step < 50; ++step) {  // bisect the per-thread work so the last chunk ends at h
+    const double work = 0.5 * (lo + hi);
+    double b = 0;
+    for (int t = 0; t < threads; ++t) b += (work - b * kReplay);
+    (b < h ? lo : hi) = work;
+  }
+  double b = 0;
+  for (int t = 1; t < threads; ++t) {
+    b += (lo - b * kReplay);
+    bounds[static_cast<size_t>(t)] = std::min(h, static_cast<int>(b));
+  }
+  if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
+  const auto run = [&](size_t cb, size_t ce, int t) {
+    for (size_t c = cb; c < ce; ++c)
+      chunk(bounds[c], bounds[c + 1], scratch_[static_cast<size_t>(t)]);
+  };
+  pool_->parallel_for(static_cast<size_t>(threads), run);
 }
 
 bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {

@@ -128,6 +128,7 @@ class FarnebackFlow {
   Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
   Plane nu_, nv_;          // the flow an iteration writes
   Plane m_[5];             // motion matrices (OpenCV-compatible box only)
+  std::vector<int> chunk_bounds_;  // its row split across threads
   std::vector<Level> levels_;  // [0] full resolution ... [back] coarsest
   double level_key_[6] = {-1, -1, -1, -1, -1, -1};
   std::vector<float> window_;  // Gaussian window weights (gaussian_window only)
