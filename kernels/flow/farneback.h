@@ -9,13 +9,15 @@
 //    area-resampled, with use_initial_flow; else zero);
 //  * `iterations` rounds of: window average (box, or Gaussian with gaussian_window) of the
 //    motion matrices, 2x2 solve, matrix update with the new flow.
-// Differences that keep results within the tests' tolerance of OpenCV but are faster and
-// ISA- and thread-independent: separable blurs run vertical-then-horizontal; the motion
-// matrices are made row by row inside the iteration sweep instead of stored; box sums are
-// float32 sliding sums restarted from a direct sum every 16 rows (OpenCV: float64 running
-// sums), and the solve is float32. The polynomial expansion keeps OpenCV's float/double mix
-// exactly, because its rounding residue is what the solve amplifies on rank-deficient
-// windows. All ISAs and all thread counts give bit-identical flow.
+// Where rounding matters it is OpenCV's: the polynomial expansion keeps OpenCV's float/double
+// mix, and the box window (by default) its running float64 sums and float64 solve, because
+// on rank-deficient windows (structure constant along one axis) the solve amplifies rounding
+// residue ~1000x. Differences that stay within the tests' tolerance: separable blurs run
+// vertical-then-horizontal, and only the samples the resampling reads are computed. With
+// opencv_box_sums = false the iteration is one fused sweep (matrices made row by row in a
+// ring, never stored) with float32 sliding box sums restarted every 16 rows and a float32
+// solve: faster, same endpoint accuracy, but maps of rank-deficient extremes can differ.
+// All ISAs and all thread counts give bit-identical flow in both modes.
 #pragma once
 
 #include <vector>
