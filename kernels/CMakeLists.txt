@@ -10,6 +10,7 @@ add_library(irtrack_kernels STATIC
   framediff/frame_dynamics.cpp
   framediff/fused_input.cpp
   common/thread_pool.cpp
+  common/linear_taps.cpp
   flow/farneback_setup.cpp
   flow/farneback_rows.cpp
   flow/farneback.cpp

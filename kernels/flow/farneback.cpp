@@ -149,6 +149,22 @@ void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
   });
 }
 
+void FarnebackFlow::update_matrix_row(int y, float* const out[5]) const {
+  FlowMatricesRow row;
+  for (int p = 0; p < 5; ++p) {
+    row.r0[p] = r0_[p].row(y);
+    row.r1[p] = r1_[p].row(0);
+    row.m[p] = out[p];
+  }
+  row.r1_stride = u_.w;
+  row.u = u_.row(y);
+  row.v = v_.row(y);
+  row.width = u_.w;
+  row.height = u_.h;
+  row.y = y;
+  t_->update_matrices(row);
+}
+
 void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
   const int w = u_.w, h = u_.h, taps = 2 * m + 1;
   const int ring_rows = 2 * m + 2;  // the window's rows plus the one a slide subtracts
@@ -171,19 +187,9 @@ void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
     auto ensure = [&](int up_to) {
       const int last = clampi(up_to, h);
       for (; next_row <= last; ++next_row) {
-        FlowMatricesRow row;
-        for (int p = 0; p < 5; ++p) {
-          row.r0[p] = r0_[p].row(next_row);
-          row.r1[p] = r1_[p].row(0);
-          row.m[p] = ring_row(p, next_row);
-        }
-        row.r1_stride = w;
-        row.u = u_.row(next_row);
-        row.v = v_.row(next_row);
-        row.width = w;
-        row.height = h;
-        row.y = next_row;
-        t_->update_matrices(row);
+        float* const out[5] = {ring_row(0, next_row), ring_row(1, next_row), ring_row(2, next_row),
+                               ring_row(3, next_row), ring_row(4, next_row)};
+        update_matrix_row(next_row, out);
       }
     };
     auto m_row = [&](int p, int q) -> const float* { return ring_row(p, clampi(q, h)); };
@@ -242,19 +248,8 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   // thread, which must not recompute them.
   parallel_rows(h, [&](int y0, int y1, Scratch&) {
     for (int y = y0; y < y1; ++y) {
-      FlowMatricesRow row;
-      for (int p = 0; p < 5; ++p) {
-        row.r0[p] = r0_[p].row(y);
-        row.r1[p] = r1_[p].row(0);
-        row.m[p] = m_[p].row(y);
-      }
-      row.r1_stride = w;
-      row.u = u_.row(y);
-      row.v = v_.row(y);
-      row.width = w;
-      row.height = h;
-      row.y = y;
-      t_->update_matrices(row);
+      float* const out[5] = {m_[0].row(y), m_[1].row(y), m_[2].row(y), m_[3].row(y), m_[4].row(y)};
+      update_matrix_row(y, out);
     }
   });
   const double scale = 1.0 / (winsize * winsize);
@@ -346,14 +341,14 @@ bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
     lv.w = static_cast<int>(std::lrint(W * scale));
     lv.h = static_cast<int>(std::lrint(H * scale));
     lv.blur = gaussian_kernel_half(ksize, sigma);
-    lv.image_x = linear_taps_f32(W, lv.w);
-    lv.image_y = linear_taps_f32(H, lv.h);
+    lv.image_x = linear_taps(W, lv.w);
+    lv.image_y = linear_taps(H, lv.h);
   }
   for (int k = 0; k < count; ++k) {
     Level& lv = levels_[static_cast<size_t>(k)];
     const Level& coarser = levels_[static_cast<size_t>(k + 1)];
-    lv.flow_x = linear_taps_f32(coarser.w, lv.w);
-    lv.flow_y = linear_taps_f32(coarser.h, lv.h);
+    lv.flow_x = linear_taps(coarser.w, lv.w);
+    lv.flow_y = linear_taps(coarser.h, lv.h);
   }
   window_ = p.gaussian_window ? farneback_window_kernel(p.winsize / 2) : std::vector<float>();
   return true;

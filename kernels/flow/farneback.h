@@ -108,6 +108,8 @@ class FarnebackFlow {
   void solve_levels(const FarnebackParams& params, FloatPlane u, FloatPlane v);
   void build_level_image(const Plane& full, const Level& level, Plane* out);
   void poly_expand(const Plane& img, Plane* r);
+  // FarnebackUpdateMatrices of row y (current level, current flow) into `out`.
+  void update_matrix_row(int y, float* const out[5]) const;
   // One Farneback iteration at the current level: (u_, v_) -> new flow in (u_, v_).
   void iterate(int m, float scale, const float* kernel);
   // The same iteration with OpenCV's running float64 box sums (matrices stored as planes).

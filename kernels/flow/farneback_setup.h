@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "kernels/common/linear_taps.h"
+
 namespace irtrack {
 
 // g, xg, xxg for x = 0..n (symmetric halves) and ig = {ig11, ig03, ig33, ig55}.
@@ -17,12 +19,5 @@ std::vector<float> gaussian_kernel_half(int ksize, double sigma);
 
 // The Gaussian window of FarnebackUpdateFlow_GaussianBlur: sigma = m * 0.3, k[0..m].
 std::vector<float> farneback_window_kernel(int m);
-
-// cv::resize INTER_LINEAR taps for float images on one axis: left index and right weight.
-struct LinearTaps {
-  std::vector<int32_t> index;
-  std::vector<float> frac;  // weight of index + 1 (0 where clamped)
-};
-LinearTaps linear_taps_f32(int src_size, int dst_size);
 
 }  // namespace irtrack

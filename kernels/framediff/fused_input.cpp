@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "kernels/common/linear_taps.h"
 #include "kernels/framediff/frame_dynamics.h"
 
 namespace irtrack {
@@ -13,28 +14,13 @@ namespace {
 constexpr int kCoefBits = 11;
 constexpr int kCoefOne = 1 << kCoefBits;
 
-// cv::resize INTER_LINEAR source mapping for one axis: left tap and right-tap weight.
-void linear_taps(int src_size, int dst_size, std::vector<int32_t>* s, std::vector<int32_t>* w) {
-  s->resize(static_cast<size_t>(dst_size));
-  w->resize(static_cast<size_t>(dst_size));
-  const double scale = static_cast<double>(src_size) / dst_size;
-  for (int d = 0; d < dst_size; ++d) {
-    float f = static_cast<float>((d + 0.5) * scale - 0.5);
-    int i = static_cast<int>(std::floor(f));
-    f -= static_cast<float>(i);
-    if (i < 0) {
-      i = 0;
-      f = 0;
-    }
-    if (i >= src_size - 1) {
-      i = src_size - 1;
-      f = 0;
-    }
-    (*s)[d] = i;
-    (*w)[d] = static_cast<int32_t>(std::lrint(f * kCoefOne));
-  }
+// cv::resize INTER_LINEAR taps with the weights in OpenCV's 11-bit fixed point.
+void linear_taps_fixed(int src_size, int dst_size, std::vector<int32_t>* s, std::vector<int32_t>* w) {
+  const LinearTaps t = linear_taps(src_size, dst_size);
+  *s = t.index;
+  w->resize(t.frac.size());
+  for (size_t d = 0; d < t.frac.size(); ++d) (*w)[d] = static_cast<int32_t>(std::lrint(t.frac[d] * kCoefOne));
 }
-
 
 }  // namespace
 
@@ -43,8 +29,8 @@ void FusedInputBuilder::prepare_geometry(int frame_w, int frame_h, const InputLa
   if (std::equal(key, key + 4, geom_key_)) return;
   std::copy(key, key + 4, geom_key_);
   make_letterbox(frame_w, frame_h, layout.width, layout.height, &lb_);
-  linear_taps(frame_w, lb_.scaled_w, &sx_, &wx_);
-  linear_taps(frame_h, lb_.scaled_h, &sy_, &wy_);
+  linear_taps_fixed(frame_w, lb_.scaled_w, &sx_, &wx_);
+  linear_taps_fixed(frame_h, lb_.scaled_h, &sy_, &wy_);
   for (auto& r : row_) r.resize(static_cast<size_t>(layout.width));
 }
 
