@@ -243,19 +243,12 @@ void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
 
 void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   const int w = u_.w, h = u_.h;
-  for (int p = 0; p < 5; ++p) m_[p].resize(w, h);
-  // Matrices of the current flow, as planes: the running sums below start at row 0 in every
-  // thread, which must not recompute them.
-  parallel_rows(h, [&](int y0, int y1, Scratch&) {
-    for (int y = y0; y < y1; ++y) {
-      float* const out[5] = {m_[0].row(y), m_[1].row(y), m_[2].row(y), m_[3].row(y), m_[4].row(y)};
-      update_matrix_row(y, out);
-    }
-  });
+  const int threads = pool_ ? pool_->threads() : 1;
+  const bool one_chunk = threads == 1 || h < 2 * threads;
   const double scale = 1.0 / (winsize * winsize);
-  // OpenCV's running float64 box sums, started at row 0 whatever the chunk (the vertical
-  // part is cheap to replay), so every thread count gives OpenCV's rounding, bit for bit.
-  const auto chunk = [&](int y0, int y1, Scratch& s) {
+  // OpenCV's running float64 box sums over rows [0, y1), solving rows [y0, y1). `mrow(p, q)`
+  // gives matrix row q of plane p (q within the image), made available in increasing q.
+  const auto sweep = [&](int y0, int y1, Scratch& s, const auto& mrow) {
     double* vs[5];
     double* gs[5];
     for (int p = 0; p < 5; ++p) {
@@ -266,7 +259,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     }
     grow(&s.ptrs, 5 * std::max(m, 1));
     for (int p = 0; p < 5; ++p)
-      for (int k = 0; k < m; ++k) s.ptrs[static_cast<size_t>(p * m + k)] = m_[p].row(std::min(k, h - 1));
+      for (int k = 0; k < m; ++k) s.ptrs[static_cast<size_t>(p * m + k)] = mrow(p, std::min(k, h - 1));
     if (m > 0) t_->vsum_init_f64(vs, s.ptrs.data(), m, w);
     else
       for (int p = 0; p < 5; ++p) std::fill(vs[p], vs[p] + w, 0.0);
@@ -274,8 +267,8 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
       const float* add[5];
       const float* sub[5];
       for (int p = 0; p < 5; ++p) {
-        add[p] = m_[p].row(std::min(y + m, h - 1));
-        sub[p] = m_[p].row(std::max(y - m - 1, 0));
+        add[p] = mrow(p, std::min(y + m, h - 1));
+        sub[p] = mrow(p, std::max(y - m - 1, 0));
       }
       t_->vsum_slide_f64(vs, add, sub, w);
       if (y < y0) continue;
@@ -290,11 +283,35 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
       t_->solve_f64(cgs, scale, u_.row(y), v_.row(y), w);
     }
   };
-  const int threads = pool_ ? pool_->threads() : 1;
-  if (threads == 1 || h < 2 * threads) {
-    parallel_rows(h, chunk);
+  if (one_chunk) {
+    // One sweep: matrix rows are made into a ring of the 2m + 2 rows the sums still need,
+    // never stored as planes (the same values, so the same bits as the planes path).
+    if (scratch_.empty()) scratch_.resize(1);
+    Scratch& s = scratch_[0];
+    const int ring_rows = 2 * m + 2;
+    for (auto& r : s.ring) grow(&r, ring_rows * w);
+    int next_row = 0;
+    const auto ring = [&](int p, int q) -> const float* {
+      for (; next_row <= q; ++next_row) {
+        float* out[5];
+        for (int k = 0; k < 5; ++k) out[k] = s.ring[k].data() + static_cast<ptrdiff_t>(next_row % ring_rows) * w;
+        update_matrix_row(next_row, out);
+      }
+      return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w;
+    };
+    sweep(0, h, s, ring);
     return;
   }
+  for (int p = 0; p < 5; ++p) m_[p].resize(w, h);
+  // Several chunks: the matrices as planes first, since every chunk's sums start at row 0.
+  parallel_rows(h, [&](int y0, int y1, Scratch&) {
+    for (int y = y0; y < y1; ++y) {
+      float* const out[5] = {m_[0].row(y), m_[1].row(y), m_[2].row(y), m_[3].row(y), m_[4].row(y)};
+      update_matrix_row(y, out);
+    }
+  });
+  const auto planes = [&](int p, int q) -> const float* { return m_[p].row(q); };
+  const auto chunk = [&](int y0, int y1, Scratch& s) { sweep(y0, y1, s, planes); };
   // Later chunks also replay the vertical sums above them, so they get fewer rows: with a
   // replayed row costing kReplay of a solved one, chunk i ends where the work before it
   // (its rows plus its replay) reaches (i + 1) / threads of the total.
