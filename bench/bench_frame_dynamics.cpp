@@ -4,6 +4,8 @@
 // ISA beside a memcpy of the tensor's bytes. Ratios are printed at the end.
 #include <benchmark/benchmark.h>
 
+#include <malloc.h>
+
 #include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -157,6 +159,13 @@ BENCHMARK(BM_MemcpyTensorPeer)->Unit(benchmark::kMicrosecond)->UseRealTime();
 }  // namespace irtrack
 
 int main(int argc, char** argv) {
+  // OpenCV allocates its Farneback buffers (tens of MB) on every call. With glibc's default,
+  // dynamic mmap threshold they can come back as fresh pages each time, and the page faults
+  // cost the peer ~30 ms a call (104 ms instead of 70 ms here), depending on what ran before.
+  // A fixed high threshold keeps freed blocks for reuse: the peer always runs at its best.
+  // irtrack allocates nothing per call, so this changes nothing for it.
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   benchmark::Initialize(&argc, argv);
   irtrack::bench::PeerRatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
