@@ -6,21 +6,11 @@
 
 namespace irtrack {
 
-IRTRACK_DECLARE_ISA_TABLES(ScoreScanTable, score_scan_table)
-
 const ScoreScanTable& score_scan_reference() {
   static const ScoreScanTable table{&score_scan_scalar_range};
   return table;
 }
 
-const ScoreScanTable& score_scan_for(Isa isa) {
-  static const IsaTables<ScoreScanTable> tables = [] {
-    IsaTables<ScoreScanTable> t;
-    t.scalar = &score_scan_reference();
-    IRTRACK_FILL_ISA_TABLES(t, score_scan_table)
-    return t;
-  }();
-  return *tables.select(isa);
-}
+IRTRACK_DEFINE_ISA_DISPATCH(ScoreScanTable, score_scan_for, score_scan_reference, score_scan_table)
 
 }  // namespace irtrack

@@ -83,3 +83,17 @@ struct IsaTables {
   IRTRACK_ISA_SET_AVX2(t, name)          \
   IRTRACK_ISA_SET_AVX512(t, name)        \
   IRTRACK_ISA_SET_NEON(t, name)
+
+// Defines `const Table& dispatch_fn(Isa)`: the family's table for an ISA (scalar = the
+// reference table `reference_fn()`, ISA tables from `name##_<isa>()`), built once.
+#define IRTRACK_DEFINE_ISA_DISPATCH(Table, dispatch_fn, reference_fn, name) \
+  IRTRACK_DECLARE_ISA_TABLES(Table, name)                                  \
+  const Table& dispatch_fn(Isa isa) {                                      \
+    static const IsaTables<Table> tables = [] {                            \
+      IsaTables<Table> t;                                                  \
+      t.scalar = &reference_fn();                                          \
+      IRTRACK_FILL_ISA_TABLES(t, name)                                     \
+      return t;                                                            \
+    }();                                                                   \
+    return *tables.select(isa);                                            \
+  }

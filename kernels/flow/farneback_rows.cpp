@@ -46,8 +46,6 @@ void scale_to_u8(const float* src, uint8_t* dst, int n, float a, float b) { fs::
 
 }  // namespace
 
-IRTRACK_DECLARE_ISA_TABLES(FarnebackRowTable, farneback_rows_table)
-
 const FarnebackRowTable& farneback_rows_reference() {
   static const FarnebackRowTable table{&sym_vertical,    &sym_horizontal, &poly_vertical, &poly_horizontal,
                                        &update_matrices, &box_vertical,   &box_slide,
@@ -57,14 +55,6 @@ const FarnebackRowTable& farneback_rows_reference() {
   return table;
 }
 
-const FarnebackRowTable& farneback_rows_for(Isa isa) {
-  static const IsaTables<FarnebackRowTable> tables = [] {
-    IsaTables<FarnebackRowTable> t;
-    t.scalar = &farneback_rows_reference();
-    IRTRACK_FILL_ISA_TABLES(t, farneback_rows_table)
-    return t;
-  }();
-  return *tables.select(isa);
-}
+IRTRACK_DEFINE_ISA_DISPATCH(FarnebackRowTable, farneback_rows_for, farneback_rows_reference, farneback_rows_table)
 
 }  // namespace irtrack

@@ -5,8 +5,6 @@
 
 namespace irtrack {
 
-IRTRACK_DECLARE_ISA_TABLES(DynamicsRowTable, dynamics_rows_table)
-
 const DynamicsRowTable& dynamics_rows_reference() {
   static const DynamicsRowTable table{
       &dynamics_scalar::gray_from_bgr8, &dynamics_scalar::gray_from_u16,
@@ -15,14 +13,6 @@ const DynamicsRowTable& dynamics_rows_reference() {
   return table;
 }
 
-const DynamicsRowTable& dynamics_rows_for(Isa isa) {
-  static const IsaTables<DynamicsRowTable> tables = [] {
-    IsaTables<DynamicsRowTable> t;
-    t.scalar = &dynamics_rows_reference();
-    IRTRACK_FILL_ISA_TABLES(t, dynamics_rows_table)
-    return t;
-  }();
-  return *tables.select(isa);
-}
+IRTRACK_DEFINE_ISA_DISPATCH(DynamicsRowTable, dynamics_rows_for, dynamics_rows_reference, dynamics_rows_table)
 
 }  // namespace irtrack
