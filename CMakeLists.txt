@@ -4,6 +4,7 @@ project(irtrack VERSION 0.1.0 LANGUAGES CXX)
 # Core (engine + kernels) needs only a C++17 compiler and xsimd; the options below add the
 # parts that need more (OpenCV for video and reference algorithms, GoogleTest, Benchmark).
 option(IRTRACK_WITH_OPENCV "Build parts that use OpenCV (tools' video I/O, test references)" ON)
+option(IRTRACK_WITH_ONNX "Build the ONNX converter (libonnx + protobuf; tools only)" ON)
 option(IRTRACK_BUILD_TOOLS "Build the irtrack CLI" ON)
 option(IRTRACK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(IRTRACK_BUILD_BENCH "Build the Google Benchmarks" ON)

@@ -56,6 +56,11 @@ if(IRTRACK_WITH_OPENCV)
   target_include_directories(test_flow_opencv SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()
 
+if(IRTRACK_WITH_ONNX AND IRTRACK_BUILD_TOOLS)
+  irtrack_test(test_converter converter/test_onnx_import.cpp)
+  target_link_libraries(test_converter PRIVATE irtrack_converter)
+endif()
+
 # The CLI end to end: exit codes and messages on good and bad input.
 if(IRTRACK_BUILD_TOOLS)
   add_test(NAME cli_errors

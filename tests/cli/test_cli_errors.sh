@@ -60,6 +60,19 @@ expect 1 "is not a directory" -- "$IRTRACK" score "$tmp/nothing" "$tmp/labels"
 printf '{"res": [[1, 2, 3]]}' > "$tmp/o/seq.json"
 expect 1 "seq.json: res[0]" -- "$IRTRACK" score "$tmp/o" "$tmp/labels"
 
+# convert (with ONNX): a good model to .irm and back through info; bad models.
+fixtures="$(dirname "$0")/../fixtures/onnx"
+if "$IRTRACK" convert --help >/dev/null 2>&1; then
+  expect 0 "8 tensors, 4 nodes" -- "$IRTRACK" convert "$fixtures/conv_silu.onnx" -o "$tmp/m.irm"
+  expect 0 "ops: Conv x1 Mul x2 Sigmoid x1" -- "$IRTRACK" info "$tmp/m.irm"
+  expect 1 "unsupported op 'Einsum'" -- "$IRTRACK" convert "$fixtures/unsupported.onnx" -o "$tmp/u.irm"
+  expect 1 "not an ONNX model" -- "$IRTRACK" convert "$tmp/good.json" -o "$tmp/u.irm"
+  expect 2 "usage: irtrack convert" -- "$IRTRACK" convert "$fixtures/conv_silu.onnx"
+  [ -e "$tmp/u.irm" ] && { echo "FAIL: a failed convert wrote output"; fail=$((fail + 1)); }
+  head -c 700 "$tmp/m.irm" > "$tmp/cut.irm"
+  expect 1 "header says" -- "$IRTRACK" info "$tmp/cut.irm"
+fi
+
 # info: damaged and foreign files (the loader's other failures are unit-tested).
 expect 2 "usage: irtrack info" -- "$IRTRACK" info
 expect 1 "bad magic" -- "$IRTRACK" info "$tmp/good.json"

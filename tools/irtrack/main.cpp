@@ -14,6 +14,8 @@ const char kUsage[] =
     "        replay NMS'd detections through WBF, best box and TC-Filtering\n"
     "  score RESULTS_DIR LABELS_DIR [--json]\n"
     "        Anti-UAV challenge score of result files against IR_label.json files\n"
+    "  convert MODEL.onnx -o MODEL.irm\n"
+    "        ONNX (static shapes, opset >= 13) to an irtrack model file\n"
     "  info MODEL.irm\n"
     "        inputs, outputs, ops, parameters and metadata of a model file\n"
     "  compare A.npy B.npy\n"
@@ -35,6 +37,14 @@ int main(int argc, char** argv) {
   if (!std::strcmp(cmd, "score")) return irtrack::cli::cmd_score(argc, argv);
   if (!std::strcmp(cmd, "compare")) return irtrack::cli::cmd_compare(argc, argv);
   if (!std::strcmp(cmd, "info")) return irtrack::cli::cmd_info(argc, argv);
+  if (!std::strcmp(cmd, "convert")) {
+#ifdef IRTRACK_TOOLS_HAVE_ONNX
+    return irtrack::cli::cmd_convert(argc, argv);
+#else
+    std::fprintf(stderr, "irtrack convert: this build has no ONNX support (configure with -DIRTRACK_WITH_ONNX=ON)\n");
+    return 2;
+#endif
+  }
   if (!std::strcmp(cmd, "dynamics")) {
 #ifdef IRTRACK_TOOLS_HAVE_OPENCV
     return irtrack::cli::cmd_dynamics(argc, argv);
