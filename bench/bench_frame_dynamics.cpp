@@ -6,6 +6,7 @@
 
 #include <malloc.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -164,8 +165,11 @@ int main(int argc, char** argv) {
   // cost the peer ~30 ms a call (104 ms instead of 70 ms here), depending on what ran before.
   // A fixed high threshold keeps freed blocks for reuse: the peer always runs at its best.
   // irtrack allocates nothing per call, so this changes nothing for it.
-  mallopt(M_MMAP_THRESHOLD, 1 << 30);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // IRTRACK_BENCH_DEFAULT_MALLOC=1 keeps glibc's defaults, to see the difference.
+  if (std::getenv("IRTRACK_BENCH_DEFAULT_MALLOC") == nullptr) {
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  }
   benchmark::Initialize(&argc, argv);
   irtrack::bench::PeerRatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
