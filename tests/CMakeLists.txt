@@ -41,7 +41,7 @@ irtrack_test(test_formats
 if(NOT CMAKE_CROSSCOMPILING)
   irtrack_test(test_replay replay/test_replay.cpp)
 endif()
-irtrack_test(test_model model/test_model_file.cpp)
+irtrack_test(test_model model/test_model_file.cpp model/test_passes.cpp)
 irtrack_test(test_framediff
   framediff/test_dynamics_rows.cpp
   framediff/test_frame_dynamics.cpp

@@ -63,8 +63,8 @@ expect 1 "seq.json: res[0]" -- "$IRTRACK" score "$tmp/o" "$tmp/labels"
 # convert (with ONNX): a good model to .irm and back through info; bad models.
 fixtures="$(dirname "$0")/../fixtures/onnx"
 if "$IRTRACK" convert --help >/dev/null 2>&1; then
-  expect 0 "8 tensors, 4 nodes" -- "$IRTRACK" convert "$fixtures/conv_silu.onnx" -o "$tmp/m.irm"
-  expect 0 "ops: Conv x1 Mul x2 Sigmoid x1" -- "$IRTRACK" info "$tmp/m.irm"
+  expect 0 "8 tensors, 3 nodes (0 BatchNorm folded, 1 SiLU fused)" -- "$IRTRACK" convert "$fixtures/conv_silu.onnx" -o "$tmp/m.irm"
+  expect 0 "ops: Conv x1 Mul x1 SiLU x1" -- "$IRTRACK" info "$tmp/m.irm"
   expect 1 "unsupported op 'Einsum'" -- "$IRTRACK" convert "$fixtures/unsupported.onnx" -o "$tmp/u.irm"
   expect 1 "not an ONNX model" -- "$IRTRACK" convert "$tmp/good.json" -o "$tmp/u.irm"
   expect 2 "usage: irtrack convert" -- "$IRTRACK" convert "$fixtures/conv_silu.onnx"
