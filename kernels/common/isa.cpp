@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 namespace irtrack {
 namespace {
@@ -53,12 +54,14 @@ int read_env_override() {
   const char* env = std::getenv("IRTRACK_ISA");
   if (env == nullptr || *env == '\0') return kNoOverride;
   Isa isa;
-  // A bad or unavailable IRTRACK_ISA must not be ignored silently: fail loudly once.
+  // A bad or unavailable IRTRACK_ISA is reported, not obeyed: the best ISA runs instead,
+  // which gives the same bits (every variant matches the reference), so nothing is wrong
+  // but the speed the user asked to see.
   Status st = parse_isa(env, &isa);
-  if (st.ok() && !isa_available(isa)) st = Status::Error(std::string("ISA not available: ") + env);
+  if (st.ok() && !isa_available(isa)) st = Status::Error(std::string("ISA not available here: ") + env);
   if (!st.ok()) {
-    std::fprintf(stderr, "irtrack: IRTRACK_ISA: %s\n", st.message().c_str());
-    std::abort();
+    std::fprintf(stderr, "irtrack: IRTRACK_ISA ignored: %s\n", st.message().c_str());
+    return kNoOverride;
   }
   return static_cast<int>(isa);
 }

@@ -106,6 +106,7 @@ if "$IRTRACK" dynamics --help >/dev/null 2>&1; then
   done
   [ -e "$tmp/d/0.npy" ] && { echo "FAIL: frame 0 written despite --frames 1:"; fail=$((fail + 1)); }
   expect 0 "bit-identical 100.000000%" -- "$IRTRACK" compare "$tmp/d/1.npy" "$tmp/d/1.npy"
+  expect 0 "IRTRACK_ISA ignored: unknown ISA 'mmx'" -- env IRTRACK_ISA=mmx "$IRTRACK" dynamics --mode fd --video "$tmp/frames" --output-dir "$tmp/e" --frames 0:1
   # The flow must not depend on the thread count or the ISA (bit for bit), in both sum modes.
   for sums in opencv fast; do
     expect 0 "3 frames written" -- "$IRTRACK" dynamics --mode of --video "$tmp/frames" --output-dir "$tmp/t1" --frames 1:4 --save-flow --flow-sums $sums
