@@ -59,19 +59,29 @@ FarnebackParams params_of(const benchmark::State& state) {
   return p;
 }
 
+// The two gray frames, flow buffers, pool and flow object one irtrack benchmark uses.
+struct FlowBench {
+  std::vector<uint8_t> a = gray_of(frames()[0]), b = gray_of(frames()[1]);
+  int w = frames()[0].cols, h = frames()[0].rows;
+  std::vector<float> u = std::vector<float>(a.size()), v = std::vector<float>(a.size());
+  ThreadPool pool;
+  FarnebackFlow flow;
+  FarnebackParams params;
+  explicit FlowBench(const benchmark::State& state) : pool(static_cast<int>(state.range(0))), params(params_of(state)) {
+    flow.set_thread_pool(&pool);
+  }
+  ConstPlane8 frame(bool first) const { return {(first ? a : b).data(), w, h, w}; }
+  FloatPlane pu() { return {u.data(), w, h, w}; }
+  FloatPlane pv() { return {v.data(), w, h, w}; }
+};
+
 void BM_Farneback_irtrack(benchmark::State& state) {
   if (!have_frames(state)) return;
-  const auto a = gray_of(frames()[0]), b = gray_of(frames()[1]);
-  const int w = frames()[0].cols, h = frames()[0].rows;
-  std::vector<float> u(a.size()), v(a.size());
-  ThreadPool pool(static_cast<int>(state.range(0)));
-  FarnebackFlow f;
-  f.set_thread_pool(&pool);
-  const FarnebackParams p = params_of(state);
+  FlowBench fb(state);
   // One untimed call: buffers are sized on the first frame (steady state allocates nothing).
-  f.compute({a.data(), w, h, w}, {b.data(), w, h, w}, p, {u.data(), w, h, w}, {v.data(), w, h, w});
-  for (auto _ : state) f.compute({a.data(), w, h, w}, {b.data(), w, h, w}, p, {u.data(), w, h, w}, {v.data(), w, h, w});
-  set_flow_counters(state, w, h);
+  fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
+  for (auto _ : state) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
+  set_flow_counters(state, fb.w, fb.h);
 }
 BENCHMARK(BM_Farneback_irtrack)->ArgNames({"threads", "opencv_sums"})->ArgsProduct({{1, 2}, {1, 0}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -79,22 +89,15 @@ BENCHMARK(BM_Farneback_irtrack)->ArgNames({"threads", "opencv_sums"})->ArgsProdu
 // The tracker's use: one new frame per call, the previous frame's expansion reused.
 void BM_Farneback_irtrack_streaming(benchmark::State& state) {
   if (!have_frames(state)) return;
-  const auto a = gray_of(frames()[0]), b = gray_of(frames()[1]);
-  const int w = frames()[0].cols, h = frames()[0].rows;
-  std::vector<float> u(a.size()), v(a.size());
-  ThreadPool pool(static_cast<int>(state.range(0)));
-  FarnebackFlow f;
-  f.set_thread_pool(&pool);
-  const FarnebackParams p = params_of(state);
-  f.push_frame({a.data(), w, h, w}, p);
-  f.compute_next({b.data(), w, h, w}, p, {u.data(), w, h, w}, {v.data(), w, h, w});  // untimed warm-up
-  bool flip = true;
+  FlowBench fb(state);
+  fb.flow.push_frame(fb.frame(true), fb.params);
+  fb.flow.compute_next(fb.frame(false), fb.params, fb.pu(), fb.pv());  // untimed warm-up
+  bool first = true;
   for (auto _ : state) {
-    const auto& next = flip ? a : b;
-    f.compute_next({next.data(), w, h, w}, p, {u.data(), w, h, w}, {v.data(), w, h, w});
-    flip = !flip;
+    fb.flow.compute_next(fb.frame(first), fb.params, fb.pu(), fb.pv());
+    first = !first;
   }
-  set_flow_counters(state, w, h);
+  set_flow_counters(state, fb.w, fb.h);
 }
 BENCHMARK(BM_Farneback_irtrack_streaming)->ArgNames({"threads", "opencv_sums"})->ArgsProduct({{1, 2}, {1, 0}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
