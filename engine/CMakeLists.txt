@@ -9,6 +9,16 @@ add_library(irtrack_engine STATIC
   graph/passes.cpp
   io/file_io.cpp
   model/model_file.cpp
+  graph/shape_inference.cpp
+  ops/op_registry.cpp
+  ops/op_support.cpp
+  ops/ops_eltwise.cpp
+  ops/ops_shape.cpp
+  ops/ops_movement.cpp
+  ops/ops_conv.cpp
+  ops/ops_nn.cpp
+  runtime/memory_plan.cpp
+  runtime/session.cpp
 )
 target_link_libraries(irtrack_engine PUBLIC irtrack_kernels)
 

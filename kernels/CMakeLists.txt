@@ -15,6 +15,14 @@ add_library(irtrack_kernels STATIC
   flow/farneback_rows.cpp
   flow/farneback.cpp
   flow/flow_normalize.cpp
+  tensor/strided_copy.cpp
+  eltwise/binary_reference.cpp
+  eltwise/activation_reference.cpp
+  conv/conv2d_reference.cpp
+  pool/maxpool_reference.cpp
+  resize/resize_reference.cpp
+  softmax/softmax_reference.cpp
+  gemm/matmul_reference.cpp
 )
 irtrack_add_isa_variants(irtrack_kernels boxes/score_scan_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels framediff/dynamics_rows_simd.cpp)

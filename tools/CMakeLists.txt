@@ -5,6 +5,7 @@ add_executable(irtrack
   irtrack/cmd_score.cpp
   irtrack/cmd_compare.cpp
   irtrack/cmd_info.cpp
+  irtrack/cmd_infer.cpp
 )
 target_link_libraries(irtrack PRIVATE irtrack_formats)
 # Video decoding for `irtrack dynamics` is the only OpenCV use of the CLI.
@@ -19,7 +20,7 @@ endif()
 if(IRTRACK_WITH_ONNX)
   find_package(Protobuf REQUIRED)
   find_package(ONNX REQUIRED)
-  add_library(irtrack_converter STATIC converter/onnx_import.cpp)
+  add_library(irtrack_converter STATIC converter/onnx_import.cpp converter/convert_pipeline.cpp)
   target_link_libraries(irtrack_converter PUBLIC irtrack_engine onnx_proto protobuf::libprotobuf)
   target_sources(irtrack PRIVATE irtrack/cmd_convert.cpp)
   target_compile_definitions(irtrack PRIVATE IRTRACK_TOOLS_HAVE_ONNX=1)

@@ -140,4 +140,28 @@ Status fuse_silu(Graph* g, int* fused) {
   return Status::Ok();
 }
 
+Status fuse_conv_activation(Graph* g, int* fused) {
+  *fused = 0;
+  const std::vector<int> readers = reader_counts(*g);
+  const std::vector<int> made_by = producers(*g);
+  std::vector<char> dead(g->nodes.size(), 0);
+  for (size_t ai = 0; ai < g->nodes.size(); ++ai) {
+    const Node& act = g->nodes[ai];
+    if ((act.op != "SiLU" && act.op != "Sigmoid") || act.inputs.size() != 1 || act.outputs.size() != 1) continue;
+    const int32_t x = act.inputs[0];
+    if (x < 0 || readers[static_cast<size_t>(x)] != 1 || made_by[static_cast<size_t>(x)] < 0) continue;
+    Node& conv = g->nodes[static_cast<size_t>(made_by[static_cast<size_t>(x)])];
+    if (conv.op != "Conv" || conv.attributes.count("activation") || conv.outputs.size() != 1) continue;
+    Attribute a;
+    a.kind = Attribute::kString;
+    a.s = act.op == "SiLU" ? "silu" : "sigmoid";
+    conv.attributes["activation"] = a;
+    conv.outputs[0] = act.outputs[0];
+    dead[ai] = 1;
+    ++*fused;
+  }
+  erase_nodes(g, dead);
+  return Status::Ok();
+}
+
 }  // namespace irtrack

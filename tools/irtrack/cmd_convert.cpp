@@ -1,9 +1,8 @@
 // `irtrack convert`: an ONNX model to an irtrack model file.
 #include <cstdio>
 
-#include "engine/graph/passes.h"
 #include "engine/model/model_file.h"
-#include "tools/converter/onnx_import.h"
+#include "tools/converter/convert_pipeline.h"
 #include "tools/irtrack/args.h"
 #include "tools/irtrack/commands.h"
 
@@ -29,17 +28,17 @@ int cmd_convert(int argc, char** argv) {
     return 2;
   }
   Graph g;
-  int folded = 0, fused = 0;
-  st = import_onnx_file(args.positional[0], &g);
-  if (st.ok()) st = fold_batchnorm(&g, &folded);
-  if (st.ok()) st = fuse_silu(&g, &fused);
+  ConvertReport r;
+  st = convert_onnx_file(args.positional[0], &g, &r);
   if (st.ok()) st = write_model_file(g, args.get("--output", ""));
   if (!st.ok()) {
     std::fprintf(stderr, "irtrack convert: %s\n", st.message().c_str());
     return 1;
   }
-  std::printf("%s -> %s: %zu tensors, %zu nodes (%d BatchNorm folded, %d SiLU fused)\n", args.positional[0].c_str(),
-              args.get("--output", "").c_str(), g.tensors.size(), g.nodes.size(), folded, fused);
+  std::printf("%s -> %s: %zu tensors, %zu nodes (%d nodes folded to constants, %d BatchNorm folded, %d SiLU "
+              "recognised, %d activations fused into Conv, %d dead nodes removed)\n",
+              args.positional[0].c_str(), args.get("--output", "").c_str(), g.tensors.size(), g.nodes.size(),
+              r.folded_constants, r.folded_batchnorms, r.fused_silus, r.fused_activations, r.removed_nodes);
   return 0;
 }
 

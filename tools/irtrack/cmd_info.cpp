@@ -4,6 +4,7 @@
 #include <string>
 
 #include "engine/model/model_file.h"
+#include "engine/runtime/session.h"
 #include "tools/irtrack/args.h"
 #include "tools/irtrack/commands.h"
 
@@ -58,7 +59,15 @@ int cmd_info(int argc, char** argv) {
   for (const auto& kv : ops) std::printf(" %s x%d", kv.first.c_str(), kv.second);
   std::printf("\n");
   for (const auto& kv : g.metadata) std::printf("  meta %s = %s\n", kv.first.c_str(), kv.second.c_str());
-  // FLOPs and arena bytes need shape inference and the memory plan (not built yet).
+  // FLOPs and the arena need a validated, planned session.
+  Session s;
+  st = s.load(args.positional[0], SessionOptions());
+  if (!st.ok()) {
+    std::fprintf(stderr, "irtrack info: %s\n", st.message().c_str());
+    return 1;
+  }
+  std::printf("  FLOPs per run: %.3f G (multiply-add = 2)\n", static_cast<double>(s.flops()) * 1e-9);
+  std::printf("  arena: %zu bytes peak (%zu without sharing)\n", s.arena_bytes(), s.memory_plan().unshared_bytes);
   return 0;
 }
 

@@ -18,6 +18,8 @@ const char kUsage[] =
     "        ONNX (static shapes, opset >= 13) to an irtrack model file\n"
     "  info MODEL.irm\n"
     "        inputs, outputs, ops, parameters and metadata of a model file\n"
+    "  infer MODEL.irm --input X.npy [--output-dir DIR] [--threads N] [--kernels K] [--dump-all DIR]\n"
+    "        run a model file on .npy inputs and write its outputs as .npy\n"
     "  compare A.npy B.npy\n"
     "        max abs / rel / ULP difference and share of bit-identical elements\n"
     "  dynamics --mode fd|of --video PATH --output-dir DIR [options]\n"
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
   if (!std::strcmp(cmd, "score")) return irtrack::cli::cmd_score(argc, argv);
   if (!std::strcmp(cmd, "compare")) return irtrack::cli::cmd_compare(argc, argv);
   if (!std::strcmp(cmd, "info")) return irtrack::cli::cmd_info(argc, argv);
+  if (!std::strcmp(cmd, "infer")) return irtrack::cli::cmd_infer(argc, argv);
   if (!std::strcmp(cmd, "convert")) {
 #ifdef IRTRACK_TOOLS_HAVE_ONNX
     return irtrack::cli::cmd_convert(argc, argv);

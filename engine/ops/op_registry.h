@@ -1,0 +1,56 @@
+// The op registry: for every op the engine runs, its shape rule and its kernel factory.
+//
+//  * infer: each output's dtype and shape from the node's attributes and its inputs' dtypes and
+//    shapes (and the values of constant inputs, e.g. Reshape's shape); an inconsistency is an
+//    error naming the node. Used by shape inference and constant folding at conversion, and
+//    again when a model file is loaded (a file is never trusted).
+//  * create: a kernel object with its attributes parsed and its constant inputs bound; its
+//    run() allocates nothing and splits work over the thread pool by independent outputs
+//    only, so results do not depend on the thread count.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/graph/graph.h"
+#include "kernels/common/status.h"
+#include "kernels/common/thread_pool.h"
+#include "kernels/tensor/nd_shape.h"
+
+namespace irtrack {
+
+struct TensorType {
+  DType dtype = DType::kFloat32;
+  std::vector<int64_t> shape;
+};
+
+// A tensor as a kernel sees it: dtype, shape and the bytes (contiguous, row-major).
+struct TensorRef {
+  DType dtype = DType::kFloat32;
+  NdShape shape;
+  void* data = nullptr;
+  template <class T>
+  T* as() const { return static_cast<T*>(data); }
+};
+
+class OpKernel {
+ public:
+  virtual ~OpKernel() = default;
+  virtual Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t n_out, ThreadPool* pool) = 0;
+};
+
+struct OpDef {
+  const char* op;
+  Status (*infer)(const Graph& g, const Node& n, std::vector<TensorType>* outs);
+  Status (*create)(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out);
+  // Floating-point operations of one run (multiply-add = 2); 0 for data movement.
+  int64_t (*flops)(const Graph& g, const Node& n);
+};
+
+// Null when the engine does not run `op`.
+const OpDef* find_op(const std::string& op);
+std::vector<std::string> registered_ops();
+
+}  // namespace irtrack

@@ -1,0 +1,111 @@
+// Conv (2-D, any kernel, stride, padding, dilation and groups; bias optional; an irtrack
+// attribute "activation" = "silu" | "sigmoid" set by the fusion pass).
+#include <algorithm>
+
+#include "engine/ops/op_defs.h"
+#include "engine/ops/op_support.h"
+#include "engine/ops/window_geometry.h"
+#include "kernels/conv/conv2d_reference.h"
+
+namespace irtrack {
+namespace {
+
+struct ConvParams {
+  Conv2dShape s;
+  Activation act = Activation::kNone;
+};
+
+Status conv_params(const Graph& g, const Node& n, ConvParams* p) {
+  IRTRACK_RETURN_IF_ERROR(check_arity(n, 2, 3, 1));
+  IRTRACK_RETURN_IF_ERROR(check_attrs(n, {"auto_pad", "dilations", "group", "kernel_shape", "pads", "strides", "activation"}));
+  const TensorInfo* x = input_tensor(g, n, 0);
+  const TensorInfo* w = input_tensor(g, n, 1);
+  const TensorInfo* b = input_tensor(g, n, 2);
+  if (x->dtype != DType::kFloat32 || w->dtype != DType::kFloat32 || (b && b->dtype != DType::kFloat32))
+    return node_error(n, "only float32 is supported");
+  if (x->shape.size() != 4 || w->shape.size() != 4)
+    return node_error(n, "only 2-D convolution (4-D input and weights) is supported");
+  Conv2dShape& s = p->s;
+  s.n = x->shape[0];
+  s.ic = x->shape[1];
+  s.ih = x->shape[2];
+  s.iw = x->shape[3];
+  s.oc = w->shape[0];
+  s.kh = w->shape[2];
+  s.kw = w->shape[3];
+  s.groups = attr_int(n, "group", 1);
+  if (s.groups < 1 || s.ic % s.groups || s.oc % s.groups || w->shape[1] * s.groups != s.ic)
+    return node_error(n, "channels (input " + std::to_string(s.ic) + ", weights " + std::to_string(w->shape[1]) +
+                             " x group " + std::to_string(s.groups) + ", output " + std::to_string(s.oc) + ") do not match");
+  if (b && (b->shape.size() != 1 || b->shape[0] != s.oc)) return node_error(n, "bias must have one value per output channel");
+  const auto ks = attr_ints(n, "kernel_shape", {s.kh, s.kw});
+  if (ks.size() != 2 || ks[0] != s.kh || ks[1] != s.kw) return node_error(n, "kernel_shape differs from the weights");
+  const auto st = attr_ints(n, "strides", {1, 1});
+  const auto dl = attr_ints(n, "dilations", {1, 1});
+  const auto pd = attr_ints(n, "pads", {0, 0, 0, 0});
+  if (st.size() != 2 || dl.size() != 2 || pd.size() != 4) return node_error(n, "strides, dilations or pads have the wrong length");
+  for (int64_t v : st) if (v < 1) return node_error(n, "stride < 1");
+  for (int64_t v : dl) if (v < 1) return node_error(n, "dilation < 1");
+  for (int64_t v : pd) if (v < 0) return node_error(n, "negative padding");
+  const std::string auto_pad = attr_string(n, "auto_pad", "NOTSET");
+  WindowAxis ah{s.ih, s.kh, st[0], dl[0], pd[0], pd[2]}, aw{s.iw, s.kw, st[1], dl[1], pd[1], pd[3]};
+  if (!window_axis(auto_pad, false, &ah) || !window_axis(auto_pad, false, &aw))
+    return node_error(n, "auto_pad '" + auto_pad + "' is not supported");
+  if (ah.out <= 0 || aw.out <= 0) return node_error(n, "the input is smaller than the kernel");
+  s.oh = ah.out;
+  s.ow = aw.out;
+  s.stride_h = st[0];
+  s.stride_w = st[1];
+  s.dil_h = dl[0];
+  s.dil_w = dl[1];
+  s.pad_top = ah.pad_begin;
+  s.pad_left = aw.pad_begin;
+  const std::string act = attr_string(n, "activation", "");
+  if (act == "silu") p->act = Activation::kSilu;
+  else if (act == "sigmoid") p->act = Activation::kSigmoid;
+  else if (!act.empty()) return node_error(n, "activation '" + act + "' is not supported");
+  return Status::Ok();
+}
+
+Status infer_conv(const Graph& g, const Node& n, std::vector<TensorType>* outs) {
+  ConvParams p;
+  IRTRACK_RETURN_IF_ERROR(conv_params(g, n, &p));
+  outs->assign(1, TensorType{DType::kFloat32, {p.s.n, p.s.oc, p.s.oh, p.s.ow}});
+  return Status::Ok();
+}
+
+class ConvKernel : public OpKernel {
+ public:
+  explicit ConvKernel(const ConvParams& p) : p_(p) {}
+  Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t, ThreadPool* pool) override {
+    const float* bias = n_in > 2 && in[2].data ? in[2].as<const float>() : nullptr;
+    const int64_t planes = p_.s.n * p_.s.oc;
+    parallel_rows(pool, planes, conv2d_flops(p_.s), [&](size_t b, size_t e, int) {
+      conv2d_reference(p_.s, in[0].as<const float>(), in[1].as<const float>(), bias, p_.act, out[0].as<float>(),
+                       static_cast<int64_t>(b), static_cast<int64_t>(e));
+    });
+    return Status::Ok();
+  }
+
+ private:
+  ConvParams p_;
+};
+
+Status create_conv(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+  ConvParams p;
+  IRTRACK_RETURN_IF_ERROR(conv_params(g, n, &p));
+  out->reset(new ConvKernel(p));
+  return Status::Ok();
+}
+
+int64_t flops_conv(const Graph& g, const Node& n) {
+  ConvParams p;
+  if (!conv_params(g, n, &p).ok()) return 0;
+  return conv2d_flops(p.s) + (n.inputs.size() > 2 && n.inputs[2] >= 0 ? p.s.n * p.s.oc * p.s.oh * p.s.ow : 0);
+}
+
+}  // namespace
+
+void register_conv_ops(std::vector<OpDef>* ops) { ops->push_back({"Conv", infer_conv, create_conv, flops_conv}); }
+
+}  // namespace irtrack

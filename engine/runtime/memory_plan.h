@@ -1,0 +1,27 @@
+// The static memory plan: every non-constant tensor (graph inputs and outputs included) gets an
+// offset in one arena. A tensor lives from the step that writes it (graph inputs: before the
+// first node) to the last step that reads it (graph outputs: to the end); tensors whose
+// lifetimes are disjoint may share bytes. Placement is greedy by size (largest first, each at
+// the lowest 64-byte aligned offset that overlaps no live-interval neighbour), as TFLite's
+// arena planner does. `share = false` gives every tensor its own bytes (for --dump-all).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "engine/graph/graph.h"
+
+namespace irtrack {
+
+constexpr size_t kArenaAlignment = 64;
+
+struct MemoryPlan {
+  std::vector<int64_t> offset;  // per tensor; -1 for constants and unused tensors
+  size_t arena_bytes = 0;       // the peak: bytes the arena needs
+  size_t unshared_bytes = 0;    // what the same tensors would take without sharing
+};
+
+MemoryPlan plan_memory(const Graph& g, bool share);
+
+}  // namespace irtrack

@@ -1,0 +1,180 @@
+// Session (see session.h).
+#include "engine/runtime/session.h"
+
+#include <cstdlib>
+#include <cstring>
+
+#include "engine/graph/shape_inference.h"
+#include "engine/ops/op_support.h"
+
+namespace irtrack {
+
+namespace {
+std::string shape_text(const std::vector<int64_t>& s) {
+  std::string t = "[";
+  for (size_t i = 0; i < s.size(); ++i) t += (i ? "," : "") + std::to_string(s[i]);
+  return t + "]";
+}
+}  // namespace
+
+Session::Session() = default;
+Session::~Session() { std::free(arena_); }
+
+Status Session::load(const std::string& path, const SessionOptions& options) {
+  options_ = options;
+  file_.reset(new ModelFile);
+  IRTRACK_RETURN_IF_ERROR(file_->open(path));
+  graph_ = &file_->graph();
+  return prepare().prefix(path);
+}
+
+Status Session::load_graph(Graph graph, const SessionOptions& options) {
+  options_ = options;
+  file_.reset();
+  owned_graph_ = std::move(graph);
+  graph_ = &owned_graph_;
+  return prepare();
+}
+
+Status Session::prepare() {
+  if (options_.threads < 1 || options_.threads > 256) return Status::Error("threads must be 1..256");
+  const Graph& g = *graph_;
+  if (g.inputs.empty() || g.outputs.empty()) return Status::Error("the graph has no inputs or no outputs");
+  // Validate: re-infer every shape on a copy of the tensor table (constants still point at
+  // their bytes) and require agreement with what the file states.
+  Graph check;
+  check.tensors.reserve(g.tensors.size());
+  for (const TensorInfo& t : g.tensors) {
+    TensorInfo c;
+    c.name = t.name;
+    c.dtype = t.dtype;
+    c.kind = t.kind;
+    c.shape = t.shape;
+    c.data = t.data;
+    c.bytes = t.bytes;
+    check.tensors.push_back(std::move(c));
+  }
+  for (const TensorInfo& t : check.tensors) {
+    if (t.kind == TensorKind::kConstant && (!t.data || t.bytes != static_cast<size_t>(t.count()) * dtype_size(t.dtype)))
+      return Status::Error("constant '" + t.name + "' has " + std::to_string(t.bytes) + " bytes for shape " + shape_text(t.shape));
+    for (int64_t d : t.shape)
+      if (d < 0) return Status::Error("tensor '" + t.name + "' has a negative dimension");
+  }
+  check.nodes = g.nodes;
+  check.inputs = g.inputs;
+  check.outputs = g.outputs;
+  // Every activation must be written by exactly one node before it is read.
+  std::vector<char> written(g.tensors.size(), 0);
+  for (int32_t id : g.inputs) written[static_cast<size_t>(id)] = 1;
+  for (const Node& n : g.nodes) {
+    for (int32_t id : n.inputs) {
+      if (id < 0) continue;
+      const TensorInfo& t = g.tensors[static_cast<size_t>(id)];
+      if (t.kind != TensorKind::kConstant && !written[static_cast<size_t>(id)])
+        return node_error(n, "reads '" + t.name + "' before any node writes it");
+    }
+    for (int32_t id : n.outputs) {
+      if (written[static_cast<size_t>(id)] || g.tensors[static_cast<size_t>(id)].kind == TensorKind::kConstant)
+        return node_error(n, "writes '" + g.tensors[static_cast<size_t>(id)].name + "', which is already written");
+      written[static_cast<size_t>(id)] = 1;
+    }
+  }
+  for (int32_t id : g.outputs)
+    if (!written[static_cast<size_t>(id)] && g.tensors[static_cast<size_t>(id)].kind != TensorKind::kConstant)
+      return Status::Error("output '" + g.tensors[static_cast<size_t>(id)].name + "' is written by no node");
+  IRTRACK_RETURN_IF_ERROR(infer_shapes(&check));
+  for (size_t i = 0; i < g.tensors.size(); ++i) {
+    if (g.tensors[i].kind == TensorKind::kConstant) continue;
+    if (check.tensors[i].shape != g.tensors[i].shape || check.tensors[i].dtype != g.tensors[i].dtype) {
+      if (file_) return Status::Error("tensor '" + g.tensors[i].name + "' is stored as " + shape_text(g.tensors[i].shape) +
+                                      " but computes to " + shape_text(check.tensors[i].shape));
+    }
+  }
+  if (!file_) {
+    for (size_t i = 0; i < g.tensors.size(); ++i) {
+      owned_graph_.tensors[i].shape = check.tensors[i].shape;
+      owned_graph_.tensors[i].dtype = check.tensors[i].dtype;
+    }
+  }
+
+  plan_ = plan_memory(g, !options_.keep_intermediates);
+  std::free(arena_);
+  arena_ = static_cast<uint8_t*>(std::aligned_alloc(kArenaAlignment, std::max<size_t>(plan_.arena_bytes, kArenaAlignment)));
+  if (!arena_) return Status::Error("cannot allocate the " + std::to_string(plan_.arena_bytes) + "-byte arena");
+  std::memset(arena_, 0, plan_.arena_bytes);
+  pool_.reset(new ThreadPool(options_.threads));
+
+  steps_.clear();
+  steps_.reserve(g.nodes.size());
+  for (const Node& n : g.nodes) {
+    Step s;
+    IRTRACK_RETURN_IF_ERROR(find_op(n.op)->create(g, n, &s.kernel));
+    for (int32_t id : n.inputs) {
+      TensorRef r;
+      if (id >= 0) {
+        const TensorInfo& t = g.tensors[static_cast<size_t>(id)];
+        r.dtype = t.dtype;
+        IRTRACK_RETURN_IF_ERROR(to_nd(n, t.shape, &r.shape));
+        r.data = tensor_data(id);
+      }
+      s.in.push_back(r);
+    }
+    for (int32_t id : n.outputs) {
+      TensorRef r;
+      const TensorInfo& t = g.tensors[static_cast<size_t>(id)];
+      r.dtype = t.dtype;
+      IRTRACK_RETURN_IF_ERROR(to_nd(n, t.shape, &r.shape));
+      r.data = tensor_data(id);
+      s.out.push_back(r);
+    }
+    steps_.push_back(std::move(s));
+  }
+  return Status::Ok();
+}
+
+void* Session::tensor_data(int32_t id) const {
+  const TensorInfo& t = graph_->tensors[static_cast<size_t>(id)];
+  if (t.kind == TensorKind::kConstant) return const_cast<uint8_t*>(t.data);
+  const int64_t off = plan_.offset[static_cast<size_t>(id)];
+  return off < 0 ? nullptr : arena_ + off;
+}
+
+const void* Session::tensor_bytes(int32_t id) const {
+  if (id < 0 || static_cast<size_t>(id) >= graph_->tensors.size()) return nullptr;
+  const TensorInfo& t = graph_->tensors[static_cast<size_t>(id)];
+  if (t.kind == TensorKind::kConstant || options_.keep_intermediates || t.kind == TensorKind::kInput ||
+      t.kind == TensorKind::kOutput)
+    return tensor_data(id);
+  return nullptr;
+}
+
+Status Session::set_input(size_t i, DType dtype, const std::vector<int64_t>& shape, const void* data) {
+  if (i >= input_count()) return Status::Error("input " + std::to_string(i) + " does not exist (the model has " + std::to_string(input_count()) + ")");
+  const TensorInfo& t = input_info(i);
+  if (dtype != t.dtype)
+    return Status::Error("input '" + t.name + "' is " + dtype_name(t.dtype) + ", given " + dtype_name(dtype));
+  if (shape != t.shape)
+    return Status::Error("input '" + t.name + "' has shape " + shape_text(t.shape) + ", given " + shape_text(shape));
+  std::memcpy(input_data(i), data, static_cast<size_t>(t.count()) * dtype_size(t.dtype));
+  return Status::Ok();
+}
+
+Status Session::run() {
+  for (size_t k = 0; k < steps_.size(); ++k) {
+    Step& s = steps_[k];
+    Status st = s.kernel->run(s.in.data(), s.in.size(), s.out.data(), s.out.size(), pool_.get());
+    if (!st.ok()) return st;
+  }
+  return Status::Ok();
+}
+
+int64_t Session::flops() const {
+  int64_t f = 0;
+  for (const Node& n : graph_->nodes) {
+    const OpDef* d = find_op(n.op);
+    if (d && d->flops) f += d->flops(*graph_, n);
+  }
+  return f;
+}
+
+}  // namespace irtrack

@@ -1,0 +1,92 @@
+// The engine's C++ API: load a model, set inputs, run, read outputs.
+//
+//   irtrack::Session s;
+//   irtrack::SessionOptions o;  o.threads = 2;
+//   Status st = s.load("model.irm", o);          // mmap, validate, plan memory, create kernels
+//   st = s.set_input(0, DType::kFloat32, {1, 3, 512, 640}, data);  // or write s.input_data(0)
+//   st = s.run();                                // allocates nothing
+//   const float* y = static_cast<const float*>(s.output_data(0));
+//
+// Lifecycle (DESIGN.md): load -> validate shapes against the op rules (a file is never
+// trusted) -> plan one arena -> create the kernels (attributes parsed, constants bound) ->
+// run any number of times. Results are bit-identical for any thread count: every kernel
+// splits only over independent outputs.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/graph/graph.h"
+#include "engine/model/model_file.h"
+#include "engine/ops/op_registry.h"
+#include "engine/runtime/memory_plan.h"
+#include "kernels/common/status.h"
+#include "kernels/common/thread_pool.h"
+
+namespace irtrack {
+
+enum class KernelSet { kReference, kFast };
+
+struct SessionOptions {
+  int threads = 1;
+  // kFast selects the SIMD kernels where they exist (issue 5); today every op runs its
+  // reference kernel either way.
+  KernelSet kernels = KernelSet::kReference;
+  // Give every tensor its own bytes so all intermediates can be read after run() (--dump-all).
+  bool keep_intermediates = false;
+};
+
+class Session {
+ public:
+  Session();
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  Status load(const std::string& path, const SessionOptions& options);
+  // Takes a graph already in memory (constants owned by it), e.g. from the converter.
+  Status load_graph(Graph graph, const SessionOptions& options);
+
+  const Graph& graph() const { return *graph_; }
+  size_t input_count() const { return graph_->inputs.size(); }
+  size_t output_count() const { return graph_->outputs.size(); }
+  const TensorInfo& input_info(size_t i) const { return graph_->tensors[static_cast<size_t>(graph_->inputs[i])]; }
+  const TensorInfo& output_info(size_t i) const { return graph_->tensors[static_cast<size_t>(graph_->outputs[i])]; }
+  void* input_data(size_t i) { return tensor_data(graph_->inputs[i]); }
+  const void* output_data(size_t i) const { return tensor_data(graph_->outputs[i]); }
+
+  // Copies `data` into input i after checking dtype and shape (a mismatch is an error naming
+  // the input and both shapes).
+  Status set_input(size_t i, DType dtype, const std::vector<int64_t>& shape, const void* data);
+  Status run();
+
+  // Any tensor's bytes after run(): constants always, activations only with
+  // keep_intermediates (otherwise null, as their bytes are shared).
+  const void* tensor_bytes(int32_t id) const;
+
+  size_t arena_bytes() const { return plan_.arena_bytes; }
+  const MemoryPlan& memory_plan() const { return plan_; }
+  int64_t flops() const;
+
+ private:
+  Status prepare();
+  void* tensor_data(int32_t id) const;
+
+  SessionOptions options_;
+  std::unique_ptr<ModelFile> file_;
+  Graph owned_graph_;
+  const Graph* graph_ = &owned_graph_;
+  MemoryPlan plan_;
+  uint8_t* arena_ = nullptr;
+  std::unique_ptr<ThreadPool> pool_;
+  struct Step {
+    std::unique_ptr<OpKernel> kernel;
+    std::vector<TensorRef> in, out;
+  };
+  std::vector<Step> steps_;
+};
+
+}  // namespace irtrack

@@ -1,0 +1,62 @@
+// Broadcasting binary ops (see binary_reference.h).
+#include "kernels/eltwise/binary_reference.h"
+
+#include <type_traits>
+
+namespace irtrack {
+namespace {
+
+template <class T>
+T apply(BinaryOp op, T x, T y) {
+  switch (op) {
+    case BinaryOp::kAdd: return x + y;
+    case BinaryOp::kSub: return x - y;
+    case BinaryOp::kMul: return x * y;
+    case BinaryOp::kDiv:
+      if constexpr (std::is_integral_v<T>) return y == 0 ? T(0) : static_cast<T>(x / y);
+      else return x / y;
+  }
+  return T(0);
+}
+
+template <class T, BinaryOp kOp>
+void row_loop(int64_t n, const T* a, int64_t sa, const T* b, int64_t sb, T* o) {
+  for (int64_t i = 0; i < n; ++i) o[i] = apply(kOp, a[i * sa], b[i * sb]);
+}
+
+}  // namespace
+
+template <class T>
+void binary_reference(BinaryOp op, const NdShape& out, const T* a, const int64_t* as, const T* b,
+                      const int64_t* bs, T* dst, int64_t row_begin, int64_t row_end) {
+  const int r = out.rank;
+  const int64_t inner = r ? out.d[r - 1] : 1;
+  const int64_t ia = r ? as[r - 1] : 0, ib = r ? bs[r - 1] : 0;
+  for (int64_t row = row_begin; row < row_end; ++row) {
+    int64_t rem = row, oa = 0, ob = 0;
+    for (int j = r - 2; j >= 0; --j) {
+      const int64_t k = rem % out.d[j];
+      rem /= out.d[j];
+      oa += k * as[j];
+      ob += k * bs[j];
+    }
+    T* o = dst + row * inner;
+    switch (op) {
+      case BinaryOp::kAdd: row_loop<T, BinaryOp::kAdd>(inner, a + oa, ia, b + ob, ib, o); break;
+      case BinaryOp::kSub: row_loop<T, BinaryOp::kSub>(inner, a + oa, ia, b + ob, ib, o); break;
+      case BinaryOp::kMul: row_loop<T, BinaryOp::kMul>(inner, a + oa, ia, b + ob, ib, o); break;
+      case BinaryOp::kDiv: row_loop<T, BinaryOp::kDiv>(inner, a + oa, ia, b + ob, ib, o); break;
+    }
+  }
+}
+
+#define IRTRACK_BINARY_INSTANTIATE(T)                                                                        \
+  template void binary_reference<T>(BinaryOp, const NdShape&, const T*, const int64_t*, const T*, \
+                                    const int64_t*, T*, int64_t, int64_t);
+IRTRACK_BINARY_INSTANTIATE(float)
+IRTRACK_BINARY_INSTANTIATE(double)
+IRTRACK_BINARY_INSTANTIATE(int64_t)
+IRTRACK_BINARY_INSTANTIATE(int32_t)
+#undef IRTRACK_BINARY_INSTANTIATE
+
+}  // namespace irtrack

@@ -1,0 +1,168 @@
+// `irtrack infer`: run a model file on .npy inputs, write every graph output (and with
+// --dump-all every intermediate tensor) as .npy under its ONNX name; --repeat N times run()
+// after a warm-up and prints the min and median.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "engine/formats/npy.h"
+#include "engine/runtime/session.h"
+#include "tools/irtrack/args.h"
+#include "tools/irtrack/commands.h"
+
+namespace irtrack::cli {
+namespace {
+
+bool npy_dtype_of(DType d, NpyDtype* out) {
+  switch (d) {
+    case DType::kFloat32: *out = NpyDtype::kFloat32; return true;
+    case DType::kFloat64: *out = NpyDtype::kFloat64; return true;
+    case DType::kInt64: *out = NpyDtype::kInt64; return true;
+    case DType::kInt32: *out = NpyDtype::kInt32; return true;
+    case DType::kUint8: *out = NpyDtype::kUint8; return true;
+    case DType::kInt8: *out = NpyDtype::kInt8; return true;
+    default: return false;
+  }
+}
+
+bool dtype_of_npy(NpyDtype d, DType* out) {
+  switch (d) {
+    case NpyDtype::kFloat32: *out = DType::kFloat32; return true;
+    case NpyDtype::kFloat64: *out = DType::kFloat64; return true;
+    case NpyDtype::kInt64: *out = DType::kInt64; return true;
+    case NpyDtype::kInt32: *out = DType::kInt32; return true;
+    case NpyDtype::kUint8: *out = DType::kUint8; return true;
+    case NpyDtype::kInt8: *out = DType::kInt8; return true;
+    default: return false;
+  }
+}
+
+// A tensor name as a file name: path separators and odd characters become '_'.
+std::string file_name_of(const std::string& name) {
+  std::string s = name;
+  for (char& c : s)
+    if (!(isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) c = '_';
+  if (s.empty() || s[0] == '.') s = "_" + s;
+  return s;
+}
+
+Status write_tensor(const std::string& dir, const TensorInfo& t, const void* data) {
+  NpyDtype nd;
+  if (!npy_dtype_of(t.dtype, &nd)) return Status::Error(std::string("tensor '") + t.name + "': dtype " + dtype_name(t.dtype) + " has no .npy form here");
+  return write_npy(dir + "/" + file_name_of(t.name) + ".npy", nd, t.shape, data);
+}
+
+int fail(const Status& st) {
+  std::fprintf(stderr, "irtrack infer: %s\n", st.message().c_str());
+  return 1;
+}
+
+}  // namespace
+
+int cmd_infer(int argc, char** argv) {
+  ArgSpec spec;
+  spec.value_flags = {"--input", "--output-dir", "--threads", "--kernels", "--dump-all", "--repeat"};
+  spec.repeated_flags = {"--input"};
+  spec.switches = {"--help"};
+  Args args;
+  Status st = parse_args(argc, argv, 2, spec, &args);
+  const bool help = args.switches.count("--help") > 0;
+  if (help || (st.ok() && (args.positional.size() != 1 || !args.has("--input")))) {
+    std::fprintf(help ? stdout : stderr,
+                 "usage: irtrack infer MODEL.irm --input X.npy [--input Y.npy ...] [--output-dir DIR]\n"
+                 "                     [--threads N] [--kernels reference|fast] [--dump-all DIR] [--repeat N]\n"
+                 "  inputs in graph-input order; writes DIR/<output name>.npy for each graph output;\n"
+                 "  --dump-all writes every tensor the run computes under its ONNX name;\n"
+                 "  --repeat N runs N more times after the first and prints min / median ms of run()\n");
+    return help ? 0 : 2;
+  }
+  if (!st.ok()) {
+    std::fprintf(stderr, "irtrack infer: %s\n", st.message().c_str());
+    return 2;
+  }
+  SessionOptions o;
+  long long threads = 1, repeat = 0;
+  if (args.has("--threads")) {
+    st = to_int("--threads", args.get("--threads", ""), &threads);
+    if (!st.ok() || threads < 1 || threads > 256) return fail(st.ok() ? Status::Error("--threads must be 1..256") : st);
+  }
+  if (args.has("--repeat")) {
+    st = to_int("--repeat", args.get("--repeat", ""), &repeat);
+    if (!st.ok() || repeat < 0) return fail(st.ok() ? Status::Error("--repeat must be >= 0") : st);
+  }
+  o.threads = static_cast<int>(threads);
+  const std::string kernels = args.get("--kernels", "reference");
+  if (kernels == "reference") o.kernels = KernelSet::kReference;
+  else if (kernels == "fast") o.kernels = KernelSet::kFast;
+  else return fail(Status::Error("--kernels must be reference or fast, not '" + kernels + "'"));
+  if (o.kernels == KernelSet::kFast)
+    std::fprintf(stderr, "irtrack infer: note: no fast kernels are built yet; every op runs its reference kernel\n");
+  const std::string dump_dir = args.get("--dump-all", "");
+  o.keep_intermediates = !dump_dir.empty();
+
+  Session s;
+  st = s.load(args.positional[0], o);
+  if (!st.ok()) return fail(st);
+  const auto& inputs = args.values.at("--input");
+  if (inputs.size() != s.input_count())
+    return fail(Status::Error("the model has " + std::to_string(s.input_count()) + " inputs, " +
+                              std::to_string(inputs.size()) + " given"));
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    NpyArray a;
+    st = read_npy(inputs[i], &a);
+    if (!st.ok()) return fail(st);
+    DType d;
+    if (!dtype_of_npy(a.dtype, &d)) return fail(Status::Error(inputs[i] + ": dtype " + npy_dtype_name(a.dtype) + " is not a model dtype"));
+    st = s.set_input(i, d, a.shape, a.data.data());
+    if (!st.ok()) return fail(st.prefix(inputs[i]));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  st = s.run();
+  const double first_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!st.ok()) return fail(st);
+  std::vector<double> times;
+  for (long long r = 0; r < repeat; ++r) {
+    const auto a = std::chrono::steady_clock::now();
+    st = s.run();
+    times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+    if (!st.ok()) return fail(st);
+  }
+  const std::string out_dir = args.get("--output-dir", "");
+  if (!out_dir.empty()) {
+    for (size_t i = 0; i < s.output_count(); ++i) {
+      st = write_tensor(out_dir, s.output_info(i), s.output_data(i));
+      if (!st.ok()) return fail(st);
+    }
+  }
+  if (!dump_dir.empty()) {
+    const Graph& g = s.graph();
+    size_t written = 0;
+    for (size_t id = 0; id < g.tensors.size(); ++id) {
+      const TensorInfo& t = g.tensors[id];
+      if (t.kind == TensorKind::kConstant) continue;
+      const void* p = s.tensor_bytes(static_cast<int32_t>(id));
+      if (!p) continue;
+      st = write_tensor(dump_dir, t, p);
+      if (!st.ok()) return fail(st);
+      ++written;
+    }
+    std::printf("dumped %zu tensors to %s\n", written, dump_dir.c_str());
+  }
+  for (size_t i = 0; i < s.output_count(); ++i) {
+    const TensorInfo& t = s.output_info(i);
+    std::printf("output %s [", t.name.c_str());
+    for (size_t k = 0; k < t.shape.size(); ++k) std::printf("%s%lld", k ? ", " : "", static_cast<long long>(t.shape[k]));
+    std::printf("] %s\n", dtype_name(t.dtype));
+  }
+  std::printf("first run %.2f ms (%d thread%s, %s kernels, arena %zu bytes)\n", first_ms, o.threads,
+              o.threads == 1 ? "" : "s", kernels.c_str(), s.arena_bytes());
+  if (!times.empty()) {
+    std::sort(times.begin(), times.end());
+    std::printf("run() over %zu repeats: min %.3f ms, median %.3f ms\n", times.size(), times.front(),
+                times[times.size() / 2]);
+  }
+  return 0;
+}
+
+}  // namespace irtrack::cli
