@@ -6,10 +6,11 @@
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build clang libclang-rt-14-dev
       libxsimd-dev libeigen3-dev nlohmann-json3-dev
-      libgtest-dev libgmock-dev libbenchmark-dev libopencv-dev libonnx-dev libprotobuf-dev)
+      libgtest-dev libgmock-dev libbenchmark-dev libopencv-dev libonnx-dev libprotobuf-dev
+      libonnx-testdata)
 for arg in "$@"; do
   case "$arg" in
-    --full) pkgs+=(protobuf-compiler libonnx-testdata python3-torch python3-onnx python3-opencv python3-numpy) ;;
+    --full) pkgs+=(protobuf-compiler python3-torch python3-onnx python3-opencv python3-numpy) ;;
     --cross) pkgs+=(g++-aarch64-linux-gnu qemu-user) ;;
     *) echo "install-deps: unknown option $arg" >&2; exit 2 ;;
   esac

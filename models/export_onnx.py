@@ -5,7 +5,8 @@ irtrack needs to run it, and optionally golden tensors: a seeded random input in
 
 Weights: a state_dict file trained in ultralytics (--weights, a plain state_dict of the same
 configuration), or seeded random weights with randomised BatchNorm statistics (so BatchNorm
-folding is exercised) and class biases at 0 (scores around 0.5, so NMS has work to do).
+folding is exercised), class biases at 0 and the head's last convs scaled so scores and boxes
+spread out (so NMS has real work, not near-ties).
 
   /usr/bin/python3 models/export_onnx.py --scale n --neck afpn --head v11 --hidden 64 \\
       --imgsz 512 640 -o model.onnx [--golden-dir DIR]
@@ -47,6 +48,23 @@ def randomise(model, seed):
             b[-1].bias.zero_()
 
 
+def spread_head(model, x, target_spread=4.0):
+    """Random weights leave the head's logits nearly constant (scores all ~0.52, boxes all
+    alike), which makes NMS a coin toss between near-ties. Rescale each level's last box and
+    class conv so its logits' 5-95 % quantile range is `target_spread` on the given input (a
+    quantile range, as zero padding makes the border cells outliers)."""
+    det = model.model[-1]
+    convs = [b[-1] for b in det.cv2] + [b[-1] for b in det.cv3]
+    stds = {}
+    hooks = [c.register_forward_hook(lambda m, i, o: stds.__setitem__(m, float(o.flatten().quantile(0.95) - o.flatten().quantile(0.05)))) for c in convs]
+    with torch.no_grad():
+        model(x)
+        for h in hooks:
+            h.remove()
+        for c in convs:
+            c.weight.mul_(target_spread / max(stds[c], 1e-6))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scale", default="n", choices=sorted(SCALES))
@@ -69,6 +87,8 @@ def main():
     model.eval()
     h, w = a.imgsz
     x = torch.from_numpy(np.random.default_rng(a.seed).random((1, 3, h, w), dtype=np.float32))
+    if not a.weights:
+        spread_head(model, x)
     with torch.no_grad():
         y = model(x)
         torch.onnx.export(model, x, a.output, opset_version=13, input_names=["images"],

@@ -57,7 +57,7 @@ if(IRTRACK_WITH_OPENCV)
 endif()
 
 if(IRTRACK_WITH_ONNX AND IRTRACK_BUILD_TOOLS)
-  irtrack_test(test_converter converter/test_onnx_import.cpp)
+  irtrack_test(test_converter converter/test_onnx_import.cpp converter/test_golden_models.cpp)
   target_link_libraries(test_converter PRIVATE irtrack_converter)
 endif()
 

@@ -24,6 +24,8 @@ MemoryPlan plan_memory(const Graph& g, bool share) {
     for (int32_t id : n.inputs)
       if (id >= 0) last[static_cast<size_t>(id)] = std::max(last[static_cast<size_t>(id)], k);
   }
+  // Inputs live to the end too: run() may be called again without setting them again.
+  for (int32_t id : g.inputs) last[static_cast<size_t>(id)] = end;
   for (int32_t id : g.outputs) last[static_cast<size_t>(id)] = end;
 
   MemoryPlan plan;

@@ -1,6 +1,7 @@
 // The static memory plan: every non-constant tensor (graph inputs and outputs included) gets an
 // offset in one arena. A tensor lives from the step that writes it (graph inputs: before the
-// first node) to the last step that reads it (graph outputs: to the end); tensors whose
+// first node) to the last step that reads it (graph inputs and outputs: to the end, so inputs
+// survive for the next run and outputs until read); tensors whose
 // lifetimes are disjoint may share bytes. Placement is greedy by size (largest first, each at
 // the lowest 64-byte aligned offset that overlaps no live-interval neighbour), as TFLite's
 // arena planner does. `share = false` gives every tensor its own bytes (for --dump-all).
