@@ -57,7 +57,8 @@ if(IRTRACK_WITH_OPENCV)
 endif()
 
 if(IRTRACK_WITH_ONNX AND IRTRACK_BUILD_TOOLS)
-  irtrack_test(test_converter converter/test_onnx_import.cpp converter/test_golden_models.cpp)
+  irtrack_test(test_converter converter/test_onnx_import.cpp converter/test_golden_models.cpp
+               converter/test_onnx_conformance.cpp)
   target_link_libraries(test_converter PRIVATE irtrack_converter)
 endif()
 

@@ -1,4 +1,4 @@
-// Elementwise ops: Add, Sub, Mul, Div (NumPy broadcasting; float32, float64, int64, int32),
+// Elementwise ops: Add, Sub, Mul, Div (NumPy broadcasting; float32, float64, int64, int32, uint8),
 // Sigmoid, SiLU (irtrack's fused x * sigmoid(x)), Identity and Cast.
 #include <cmath>
 #include <cstring>
@@ -24,7 +24,7 @@ void run_split(ThreadPool* pool, int64_t items, int64_t work, const RangeFn& fn)
 }
 
 bool binary_dtype_ok(DType d) {
-  return d == DType::kFloat32 || d == DType::kFloat64 || d == DType::kInt64 || d == DType::kInt32;
+  return d == DType::kFloat32 || d == DType::kFloat64 || d == DType::kInt64 || d == DType::kInt32 || d == DType::kUint8;
 }
 
 Status infer_binary(const Graph& g, const Node& n, std::vector<TensorType>* outs) {
@@ -57,6 +57,7 @@ class BinaryKernel : public OpKernel {
         case DType::kFloat64: dispatch<double>(in, out, os, sa, sb, b, e); break;
         case DType::kInt64: dispatch<int64_t>(in, out, os, sa, sb, b, e); break;
         case DType::kInt32: dispatch<int32_t>(in, out, os, sa, sb, b, e); break;
+        case DType::kUint8: dispatch<uint8_t>(in, out, os, sa, sb, b, e); break;
         default: break;
       }
     };

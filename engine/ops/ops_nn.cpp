@@ -2,6 +2,7 @@
 // (NumPy batch broadcasting).
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "engine/ops/op_defs.h"
 #include "engine/ops/op_support.h"
@@ -98,7 +99,7 @@ Status resize_params(const Graph& g, const Node& n, ResizeParams* p) {
   else if (ct == "pytorch_half_pixel") p->coord = ResizeCoord::kPytorchHalfPixel;
   else if (ct == "align_corners") p->coord = ResizeCoord::kAlignCorners;
   else if (ct == "asymmetric") p->coord = ResizeCoord::kAsymmetric;
-  else if (ct == "tf_half_pixel_for_nearest") p->coord = ResizeCoord::kTfHalfPixelForNearest;
+  else if (ct == "tf_half_pixel_for_nearest" || ct == "tf_half_pixel_for_nn") p->coord = ResizeCoord::kTfHalfPixelForNearest;
   else return node_error(n, "coordinate_transformation_mode '" + ct + "' is not supported");
   const std::string nm = attr_string(n, "nearest_mode", "round_prefer_floor");
   if (nm == "round_prefer_floor") p->nearest = ResizeNearest::kRoundPreferFloor;
@@ -184,6 +185,10 @@ Status softmax_axis(const Graph& g, const Node& n, int64_t* axis) {
   IRTRACK_RETURN_IF_ERROR(check_attrs(n, {"axis"}));
   const TensorInfo* x = input_tensor(g, n, 0);
   if (x->dtype != DType::kFloat32) return node_error(n, "only float32 is supported");
+  // Before opset 13 Softmax flattened the tensor to 2-D at `axis` (default 1): other maths.
+  const auto op = g.metadata.find("onnx.opset");
+  if (op != g.metadata.end() && std::atoi(op->second.c_str()) < 13)
+    return node_error(n, "Softmax before opset 13 (2-D coercion semantics) is not supported");
   return normalize_axis(n, attr_int(n, "axis", -1), static_cast<int64_t>(x->shape.size()), axis);
 }
 
@@ -317,6 +322,48 @@ int64_t flops_matmul(const Graph& g, const Node& n) {
   return 2 * shape_count(s.batch) * s.m * s.k * s.n;
 }
 
+// ---- BatchNormalization (inference form; a Conv's is folded away at conversion) ----
+Status infer_batchnorm(const Graph& g, const Node& n, std::vector<TensorType>* outs) {
+  IRTRACK_RETURN_IF_ERROR(check_arity(n, 5, 5, 1));
+  IRTRACK_RETURN_IF_ERROR(check_attrs(n, {"epsilon", "momentum", "training_mode"}));
+  if (attr_int(n, "training_mode", 0)) return node_error(n, "training_mode is not supported");
+  const TensorInfo* x = input_tensor(g, n, 0);
+  if (x->dtype != DType::kFloat32 || x->shape.size() < 2) return node_error(n, "needs a float32 input of rank >= 2");
+  for (size_t i = 1; i < 5; ++i) {
+    const TensorInfo* p = input_tensor(g, n, i);
+    if (p->dtype != DType::kFloat32 || p->shape != std::vector<int64_t>{x->shape[1]})
+      return node_error(n, "input " + std::to_string(i) + " must hold one float32 per channel");
+  }
+  outs->assign(1, TensorType{x->dtype, x->shape});
+  return Status::Ok();
+}
+
+class BatchNormKernel : public OpKernel {
+ public:
+  explicit BatchNormKernel(float eps) : eps_(eps) {}
+  Status run(const TensorRef* in, size_t, const TensorRef* out, size_t, ThreadPool*) override {
+    const NdShape& s = in[0].shape;
+    const int64_t c = s.d[1], inner = s.count() / (s.d[0] * c);
+    const float *x = in[0].as<const float>(), *scale = in[1].as<const float>(), *bias = in[2].as<const float>(),
+                *mean = in[3].as<const float>(), *var = in[4].as<const float>();
+    float* y = out[0].as<float>();
+    for (int64_t p = 0; p < s.d[0] * c; ++p) {
+      const int64_t ch = p % c;
+      const float sd = std::sqrt(var[ch] + eps_);
+      for (int64_t i = 0; i < inner; ++i) y[p * inner + i] = (x[p * inner + i] - mean[ch]) / sd * scale[ch] + bias[ch];
+    }
+    return Status::Ok();
+  }
+
+ private:
+  float eps_;
+};
+
+Status create_batchnorm(const Graph&, const Node& n, std::unique_ptr<OpKernel>* out) {
+  out->reset(new BatchNormKernel(static_cast<float>(attr_float(n, "epsilon", 1e-5))));
+  return Status::Ok();
+}
+
 }  // namespace
 
 void register_nn_ops(std::vector<OpDef>* ops) {
@@ -324,6 +371,7 @@ void register_nn_ops(std::vector<OpDef>* ops) {
   ops->push_back({"Resize", infer_resize, create_resize, flops_resize});
   ops->push_back({"Softmax", infer_softmax, create_softmax, flops_softmax});
   ops->push_back({"MatMul", infer_matmul, create_matmul, flops_matmul});
+  ops->push_back({"BatchNormalization", infer_batchnorm, create_batchnorm, nullptr});
 }
 
 }  // namespace irtrack

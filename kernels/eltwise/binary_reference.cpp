@@ -9,9 +9,9 @@ namespace {
 template <class T>
 T apply(BinaryOp op, T x, T y) {
   switch (op) {
-    case BinaryOp::kAdd: return x + y;
-    case BinaryOp::kSub: return x - y;
-    case BinaryOp::kMul: return x * y;
+    case BinaryOp::kAdd: return static_cast<T>(x + y);  // uint8 wraps, as NumPy
+    case BinaryOp::kSub: return static_cast<T>(x - y);
+    case BinaryOp::kMul: return static_cast<T>(x * y);
     case BinaryOp::kDiv:
       if constexpr (std::is_integral_v<T>) return y == 0 ? T(0) : static_cast<T>(x / y);
       else return x / y;
@@ -57,6 +57,7 @@ IRTRACK_BINARY_INSTANTIATE(float)
 IRTRACK_BINARY_INSTANTIATE(double)
 IRTRACK_BINARY_INSTANTIATE(int64_t)
 IRTRACK_BINARY_INSTANTIATE(int32_t)
+IRTRACK_BINARY_INSTANTIATE(uint8_t)
 #undef IRTRACK_BINARY_INSTANTIATE
 
 }  // namespace irtrack

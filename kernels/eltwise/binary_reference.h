@@ -2,7 +2,8 @@
 // Output shape `out` (rank r); each operand is given by its strides over `out`'s dimensions
 // (0 where it broadcasts). Float ops are one IEEE operation per element, so any vectorised
 // version is bit-identical; integer Div truncates toward zero (C++), integer division by zero
-// yields 0 instead of trapping.
+// yields 0 instead of trapping; uint8 wraps around (NumPy's rule). Types: float, double,
+// int64_t, int32_t, uint8_t.
 #pragma once
 
 #include <cstdint>

@@ -19,9 +19,12 @@ ResizeAxisTaps resize_axis_taps(bool linear, ResizeCoord coord, ResizeNearest ne
     switch (coord) {
       case ResizeCoord::kHalfPixel: src = (xf + 0.5f) / scale - 0.5f; break;
       case ResizeCoord::kPytorchHalfPixel: src = out > 1 ? (xf + 0.5f) / scale - 0.5f : 0.0f; break;
-      case ResizeCoord::kAlignCorners:
-        src = out > 1 ? xf * static_cast<float>(in - 1) / static_cast<float>(out - 1) : 0.0f;
+      case ResizeCoord::kAlignCorners: {
+        // ONNX divides by the unrounded resized length, in * scale (= out when sizes are given).
+        const float len = static_cast<float>(in) * scale;
+        src = len > 1.0f ? xf * static_cast<float>(in - 1) / (len - 1.0f) : 0.0f;
         break;
+      }
       case ResizeCoord::kAsymmetric: src = xf / scale; break;
       case ResizeCoord::kTfHalfPixelForNearest: src = (xf + 0.5f) / scale; break;
     }

@@ -63,8 +63,32 @@ expect 1 "seq.json: res[0]" -- "$IRTRACK" score "$tmp/o" "$tmp/labels"
 # convert (with ONNX): a good model to .irm and back through info; bad models.
 fixtures="$(dirname "$0")/../fixtures/onnx"
 if "$IRTRACK" convert --help >/dev/null 2>&1; then
-  expect 0 "8 tensors, 3 nodes (0 BatchNorm folded, 1 SiLU fused)" -- "$IRTRACK" convert "$fixtures/conv_silu.onnx" -o "$tmp/m.irm"
-  expect 0 "ops: Conv x1 Mul x1 SiLU x1" -- "$IRTRACK" info "$tmp/m.irm"
+  expect 0 "6 tensors, 2 nodes (0 nodes folded to constants, 0 BatchNorm folded, 1 SiLU recognised, 1 activations fused into Conv" -- "$IRTRACK" convert "$fixtures/conv_silu.onnx" -o "$tmp/m.irm"
+  expect 0 "ops: Conv x1 Mul x1" -- "$IRTRACK" info "$tmp/m.irm"
+  # 3x3 conv 3->2 on 8x8 (2*2*64*27 = 6912) + bias (128) + the Mul by two (128).
+  expect 0 "FLOPs per run: 7168" -- "$IRTRACK" info "$tmp/m.irm"
+  # infer: .npy inputs written by hand (format 1.0, 128-byte header, zero payload).
+  npy() {  # npy FILE DESCR SHAPE PAYLOAD_BYTES
+    local h="{'descr': '$2', 'fortran_order': False, 'shape': $3, }"
+    { printf '\x93NUMPY\x01\x00\x76\x00'; printf '%-117s\n' "$h"; head -c "$4" /dev/zero; } > "$1"
+  }
+  npy "$tmp/x.npy" '<f4' '(1, 3, 8, 8)' 768
+  npy "$tmp/xs.npy" '<f4' '(1, 3, 4, 16)' 768
+  npy "$tmp/xd.npy" '<f8' '(1, 3, 8, 4)' 768
+  mkdir -p "$tmp/inf" "$tmp/dump"
+  expect 0 "output output0 [1, 2, 8, 8] float32" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --output-dir "$tmp/inf" --threads 2
+  [ -s "$tmp/inf/output0.npy" ] || { echo "FAIL: infer wrote no output0.npy"; fail=$((fail + 1)); }
+  expect 0 "min" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --repeat 3
+  # input, the Conv+SiLU result and the output (the Mul by two)
+  expect 0 "dumped 3 tensors" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --dump-all "$tmp/dump"
+  [ -s "$tmp/dump/images.npy" ] && [ -s "$tmp/dump/output0.npy" ] || { echo "FAIL: --dump-all misses a tensor"; fail=$((fail + 1)); }
+  expect 1 "input 'images' has shape [1,3,8,8], given [1,3,4,16]" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/xs.npy"
+  expect 1 "input 'images' is float32, given float64" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/xd.npy"
+  expect 1 "bad magic" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/good.json"
+  expect 1 "the model has 1 inputs, 2 given" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --input "$tmp/x.npy"
+  expect 1 "--threads must be 1..256" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --threads 0
+  expect 1 "--kernels must be reference or fast" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --kernels simd
+  expect 2 "usage: irtrack infer" -- "$IRTRACK" infer "$tmp/m.irm"
   expect 1 "unsupported op 'Einsum'" -- "$IRTRACK" convert "$fixtures/unsupported.onnx" -o "$tmp/u.irm"
   expect 1 "not an ONNX model" -- "$IRTRACK" convert "$tmp/good.json" -o "$tmp/u.irm"
   expect 2 "usage: irtrack convert" -- "$IRTRACK" convert "$fixtures/conv_silu.onnx"

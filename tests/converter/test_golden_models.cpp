@@ -21,11 +21,13 @@ namespace {
 std::string fixture_dir(const std::string& name) { return std::string(IRTRACK_SOURCE_DIR) + "/tests/fixtures/models/" + name; }
 
 struct Loaded {
+  std::string name;
   std::string image;  // the model file bytes (the session's ModelFile points into them)
   NpyArray input, golden;
 };
 
 void load_fixture(const std::string& name, Loaded* l) {
+  l->name = name;
   Graph g;
   ConvertReport r;
   const Status st = convert_onnx_file(fixture_dir(name) + "/model.onnx", &g, &r);
@@ -37,7 +39,9 @@ void load_fixture(const std::string& name, Loaded* l) {
 
 // Runs the model file image with `threads` threads; returns the single output.
 std::vector<float> run_image(const Loaded& l, int threads, int runs = 1) {
-  const std::string path = std::string(IRTRACK_BINARY_DIR) + "/golden_model_" + std::to_string(threads) + ".irm";
+  // One file per configuration and thread count: ctest runs the configurations in parallel.
+  const std::string path =
+      std::string(IRTRACK_BINARY_DIR) + "/golden_" + l.name + "_" + std::to_string(threads) + ".irm";
   {
     FILE* f = std::fopen(path.c_str(), "wb");
     std::fwrite(l.image.data(), 1, l.image.size(), f);

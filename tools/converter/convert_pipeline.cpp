@@ -8,20 +8,25 @@
 
 namespace irtrack {
 
-Status convert_onnx_bytes(const std::string& bytes, const std::string& what, Graph* out, ConvertReport* r) {
-  Graph g;
+Status finish_conversion(Graph* gp, ConvertReport* r) {
+  Graph& g = *gp;
   ConvertReport local;
   if (!r) r = &local;
-  IRTRACK_RETURN_IF_ERROR(import_onnx_bytes(bytes, what, &g));
-  // BatchNorm folding first: BatchNormalization is not a run-time op, so shape inference
-  // (inside constant folding) must not meet one. Its weights may come from folded chains in
-  // exotic exports; those are folded by a second round below.
+  // BatchNorm folding first, while Conv -> BatchNormalization pairs are as exported; a
+  // BatchNormalization that follows no Conv stays and runs as its own op.
   Status st = fold_batchnorm(&g, &r->folded_batchnorms);
   if (st.ok()) st = fold_constants(&g, &r->folded_constants);
   if (st.ok()) st = fuse_silu(&g, &r->fused_silus);
   if (st.ok()) st = fuse_conv_activation(&g, &r->fused_activations);
   if (st.ok()) eliminate_dead(&g, &r->removed_nodes);
   if (st.ok()) st = infer_shapes(&g);
+  return st;
+}
+
+Status convert_onnx_bytes(const std::string& bytes, const std::string& what, Graph* out, ConvertReport* r) {
+  Graph g;
+  IRTRACK_RETURN_IF_ERROR(import_onnx_bytes(bytes, what, &g));
+  Status st = finish_conversion(&g, r);
   if (!st.ok()) return st.prefix(what);
   *out = std::move(g);
   return Status::Ok();

@@ -14,6 +14,9 @@ struct ConvertReport {
   int folded_constants = 0, folded_batchnorms = 0, fused_silus = 0, fused_activations = 0, removed_nodes = 0;
 };
 
+// The stages after import, for a graph built or edited by the caller.
+Status finish_conversion(Graph* g, ConvertReport* report);
+
 Status convert_onnx_bytes(const std::string& bytes, const std::string& what, Graph* out, ConvertReport* report);
 Status convert_onnx_file(const std::string& path, Graph* out, ConvertReport* report);
 

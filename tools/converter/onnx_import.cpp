@@ -128,7 +128,9 @@ Status import_onnx_bytes(const std::string& bytes, const std::string& what, Grap
   int64_t opset = 0;
   for (const auto& o : model.opset_import())
     if (o.domain().empty() || o.domain() == "ai.onnx") opset = o.version();
-  if (opset < 13) return Status::Error(what + ": opset " + std::to_string(opset) + " (need 13 or newer)");
+  // Opsets 11 and 12 differ from 13 only in forms the ops here accept both of (Split, Squeeze
+  // and Unsqueeze take attributes or inputs) and in Softmax, which refuses them.
+  if (opset < 11) return Status::Error(what + ": opset " + std::to_string(opset) + " (need 11 or newer; 13+ preferred)");
   const onnx::GraphProto& g = model.graph();
   Graph graph;
   std::map<std::string, int32_t> ids;
@@ -207,6 +209,12 @@ Status import_onnx_bytes(const std::string& bytes, const std::string& what, Grap
   graph.metadata["onnx.opset"] = std::to_string(opset);
   *out = std::move(graph);
   return Status::Ok();
+}
+
+Status parse_onnx_tensor(const std::string& bytes, const std::string& what, TensorInfo* out) {
+  onnx::TensorProto t;
+  if (!t.ParseFromString(bytes)) return Status::Error(what + ": not an ONNX tensor (protobuf parse failed)");
+  return constant_of(t, t.name(), out).prefix(what);
 }
 
 Status import_onnx_file(const std::string& path, Graph* out) {

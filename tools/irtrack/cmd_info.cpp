@@ -66,7 +66,8 @@ int cmd_info(int argc, char** argv) {
     std::fprintf(stderr, "irtrack info: %s\n", st.message().c_str());
     return 1;
   }
-  std::printf("  FLOPs per run: %.3f G (multiply-add = 2)\n", static_cast<double>(s.flops()) * 1e-9);
+  std::printf("  FLOPs per run: %lld (%.3f G; multiply-add = 2)\n", static_cast<long long>(s.flops()),
+              static_cast<double>(s.flops()) * 1e-9);
   std::printf("  arena: %zu bytes peak (%zu without sharing)\n", s.arena_bytes(), s.memory_plan().unshared_bytes);
   return 0;
 }
