@@ -42,6 +42,10 @@ if(NOT CMAKE_CROSSCOMPILING)
   irtrack_test(test_replay replay/test_replay.cpp)
 endif()
 irtrack_test(test_model model/test_model_file.cpp model/test_passes.cpp)
+irtrack_test(test_engine
+  engine/test_reference_kernels.cpp
+  engine/test_memory_plan.cpp
+  engine/test_session.cpp)
 irtrack_test(test_framediff
   framediff/test_dynamics_rows.cpp
   framediff/test_frame_dynamics.cpp
@@ -58,7 +62,7 @@ endif()
 
 if(IRTRACK_WITH_ONNX AND IRTRACK_BUILD_TOOLS)
   irtrack_test(test_converter converter/test_onnx_import.cpp converter/test_golden_models.cpp
-               converter/test_onnx_conformance.cpp)
+               converter/test_onnx_conformance.cpp converter/test_convert_pipeline.cpp)
   target_link_libraries(test_converter PRIVATE irtrack_converter)
 endif()
 

@@ -61,7 +61,7 @@ Status check_arity(const Node& n, size_t min_in, size_t max_in, size_t n_out) {
 
 Status const_ints(const Graph& g, const Node& n, size_t i, std::vector<int64_t>* out) {
   const TensorInfo* t = input_tensor(g, n, i);
-  if (!t || t->kind != TensorKind::kConstant || !t->data)
+  if (!t || t->kind != TensorKind::kConstant || (!t->data && t->count() > 0))
     return node_error(n, "input " + std::to_string(i) + " must be a constant (it sets a shape or an index)");
   const int64_t c = t->count();
   out->resize(static_cast<size_t>(c));
@@ -83,7 +83,7 @@ Status const_ints(const Graph& g, const Node& n, size_t i, std::vector<int64_t>*
 
 Status const_floats(const Graph& g, const Node& n, size_t i, std::vector<double>* out) {
   const TensorInfo* t = input_tensor(g, n, i);
-  if (!t || t->kind != TensorKind::kConstant || !t->data)
+  if (!t || t->kind != TensorKind::kConstant || (!t->data && t->count() > 0))
     return node_error(n, "input " + std::to_string(i) + " must be a constant");
   const int64_t c = t->count();
   out->resize(static_cast<size_t>(c));

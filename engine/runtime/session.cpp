@@ -28,6 +28,14 @@ Status Session::load(const std::string& path, const SessionOptions& options) {
   return prepare().prefix(path);
 }
 
+Status Session::load_image(const uint8_t* bytes, size_t size, const std::string& what, const SessionOptions& options) {
+  options_ = options;
+  file_.reset(new ModelFile);
+  IRTRACK_RETURN_IF_ERROR(file_->open_bytes(bytes, size, what));
+  graph_ = &file_->graph();
+  return prepare().prefix(what);
+}
+
 Status Session::load_graph(Graph graph, const SessionOptions& options) {
   options_ = options;
   file_.reset();
@@ -55,10 +63,17 @@ Status Session::prepare() {
     check.tensors.push_back(std::move(c));
   }
   for (const TensorInfo& t : check.tensors) {
-    if (t.kind == TensorKind::kConstant && (!t.data || t.bytes != static_cast<size_t>(t.count()) * dtype_size(t.dtype)))
+    if (t.kind == TensorKind::kConstant && ((t.bytes > 0 && !t.data) || t.bytes != static_cast<size_t>(t.count()) * dtype_size(t.dtype)))
       return Status::Error("constant '" + t.name + "' has " + std::to_string(t.bytes) + " bytes for shape " + shape_text(t.shape));
     for (int64_t d : t.shape)
       if (d < 0) return Status::Error("tensor '" + t.name + "' has a negative dimension");
+  }
+  // Graph inputs are distinct, non-constant tensors (set_input writes them).
+  for (size_t i = 0; i < g.inputs.size(); ++i) {
+    const TensorInfo& t = g.tensors[static_cast<size_t>(g.inputs[i])];
+    if (t.kind == TensorKind::kConstant) return Status::Error("graph input '" + t.name + "' is a constant");
+    for (size_t j = 0; j < i; ++j)
+      if (g.inputs[j] == g.inputs[i]) return Status::Error("graph input '" + t.name + "' is listed twice");
   }
   check.nodes = g.nodes;
   check.inputs = g.inputs;
@@ -83,6 +98,14 @@ Status Session::prepare() {
     if (!written[static_cast<size_t>(id)] && g.tensors[static_cast<size_t>(id)].kind != TensorKind::kConstant)
       return Status::Error("output '" + g.tensors[static_cast<size_t>(id)].name + "' is written by no node");
   IRTRACK_RETURN_IF_ERROR(infer_shapes(&check));
+  // No tensor may be absurdly large (the product of stored or computed dimensions could
+  // overflow, or ask the arena for more memory than any machine has).
+  for (const TensorInfo& t : check.tensors) {
+    long double bytes = static_cast<long double>(dtype_size(t.dtype));
+    for (int64_t d : t.shape) bytes *= static_cast<long double>(d);
+    if (bytes > static_cast<long double>(int64_t(1) << 36))
+      return Status::Error("tensor '" + t.name + "' " + shape_text(t.shape) + " is larger than 64 GiB");
+  }
   for (size_t i = 0; i < g.tensors.size(); ++i) {
     if (g.tensors[i].kind == TensorKind::kConstant) continue;
     if (check.tensors[i].shape != g.tensors[i].shape || check.tensors[i].dtype != g.tensors[i].dtype) {

@@ -47,6 +47,8 @@ class Session {
   Session& operator=(const Session&) = delete;
 
   Status load(const std::string& path, const SessionOptions& options);
+  // A model file image already in memory (`bytes` must outlive the session).
+  Status load_image(const uint8_t* bytes, size_t size, const std::string& what, const SessionOptions& options);
   // Takes a graph already in memory (constants owned by it), e.g. from the converter.
   Status load_graph(Graph graph, const SessionOptions& options);
 

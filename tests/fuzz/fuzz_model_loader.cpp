@@ -1,11 +1,14 @@
-// libFuzzer target over the model loader. Half the inputs are re-sealed (their checksum
-// recomputed) so the fuzzer reaches the graph parser instead of stopping at the checksum.
+// libFuzzer target over the model loader and the session's validation (shape inference of
+// every node, memory plan, kernel creation), then one run when it is cheap. Half the inputs
+// are re-sealed (their checksum recomputed) so the fuzzer reaches the graph parser instead of
+// stopping at the checksum.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <string>
 
 #include "engine/model/model_file.h"
+#include "engine/runtime/session.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
@@ -16,7 +19,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const uint64_t n = img.size();
     std::memcpy(&img[16], &n, 8);  // file bytes
   }
-  irtrack::ModelFile m;
-  m.open_bytes(reinterpret_cast<const uint8_t*>(img.data()), img.size(), "fuzz");
+  irtrack::Session s;
+  if (!s.load_image(reinterpret_cast<const uint8_t*>(img.data()), img.size(), "fuzz", irtrack::SessionOptions()).ok())
+    return 0;
+  if (s.flops() < 10000000 && s.arena_bytes() < (size_t(16) << 20)) s.run();
   return 0;
 }

@@ -1,0 +1,215 @@
+// The scalar reference kernels against independent formulas (written differently: float64,
+// whole-tensor loops) and hand-worked values.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "kernels/conv/conv2d_reference.h"
+#include "kernels/eltwise/binary_reference.h"
+#include "kernels/gemm/matmul_reference.h"
+#include "kernels/pool/maxpool_reference.h"
+#include "kernels/resize/resize_reference.h"
+#include "kernels/softmax/softmax_reference.h"
+#include "kernels/tensor/strided_copy.h"
+
+namespace irtrack {
+namespace {
+
+std::vector<float> random_vec(size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> d(-1.0f, 1.0f);
+  std::vector<float> v(n);
+  for (float& x : v) x = d(rng);
+  return v;
+}
+
+struct ConvCase {
+  int64_t n, ic, ih, iw, oc, kh, kw, sh, sw, pt, pl, pb, pr, dh, dw, groups;
+};
+
+class ConvVsNaive : public ::testing::TestWithParam<ConvCase> {};
+
+TEST_P(ConvVsNaive, MatchesFloat64Formula) {
+  const ConvCase c = GetParam();
+  Conv2dShape s;
+  s.n = c.n; s.ic = c.ic; s.ih = c.ih; s.iw = c.iw; s.oc = c.oc; s.kh = c.kh; s.kw = c.kw;
+  s.stride_h = c.sh; s.stride_w = c.sw; s.pad_top = c.pt; s.pad_left = c.pl; s.dil_h = c.dh; s.dil_w = c.dw;
+  s.groups = c.groups;
+  s.oh = conv_out_size(c.ih, c.kh, c.sh, c.pt, c.pb, c.dh);
+  s.ow = conv_out_size(c.iw, c.kw, c.sw, c.pl, c.pr, c.dw);
+  ASSERT_GT(s.oh, 0);
+  ASSERT_GT(s.ow, 0);
+  const int64_t icg = c.ic / c.groups, ocg = c.oc / c.groups;
+  const auto x = random_vec(static_cast<size_t>(c.n * c.ic * c.ih * c.iw), 1);
+  const auto w = random_vec(static_cast<size_t>(c.oc * icg * c.kh * c.kw), 2);
+  const auto b = random_vec(static_cast<size_t>(c.oc), 3);
+  std::vector<float> y(static_cast<size_t>(c.n * c.oc * s.oh * s.ow), -7.0f);
+  conv2d_reference(s, x.data(), w.data(), b.data(), Activation::kNone, y.data(), 0, c.n * c.oc);
+  // The formula on a zero-padded copy of the input, in float64.
+  const int64_t ph = c.ih + c.pt + c.pb, pw = c.iw + c.pl + c.pr;
+  std::vector<double> xp(static_cast<size_t>(c.n * c.ic * ph * pw), 0.0);
+  for (int64_t i = 0; i < c.n * c.ic; ++i)
+    for (int64_t r = 0; r < c.ih; ++r)
+      for (int64_t q = 0; q < c.iw; ++q)
+        xp[static_cast<size_t>((i * ph + r + c.pt) * pw + q + c.pl)] = x[static_cast<size_t>((i * c.ih + r) * c.iw + q)];
+  for (int64_t n = 0; n < c.n; ++n)
+    for (int64_t o = 0; o < c.oc; ++o)
+      for (int64_t r = 0; r < s.oh; ++r)
+        for (int64_t q = 0; q < s.ow; ++q) {
+          double acc = b[static_cast<size_t>(o)];
+          const int64_t g = o / ocg;
+          for (int64_t k = 0; k < icg; ++k)
+            for (int64_t u = 0; u < c.kh; ++u)
+              for (int64_t v = 0; v < c.kw; ++v)
+                acc += xp[static_cast<size_t>(((n * c.ic + g * icg + k) * ph + r * c.sh + u * c.dh) * pw + q * c.sw + v * c.dw)] *
+                       w[static_cast<size_t>(((o * icg + k) * c.kh + u) * c.kw + v)];
+          const float got = y[static_cast<size_t>(((n * c.oc + o) * s.oh + r) * s.ow + q)];
+          ASSERT_NEAR(got, acc, 1e-5 * (1 + std::fabs(acc))) << n << "," << o << "," << r << "," << q;
+        }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, ConvVsNaive,
+    ::testing::Values(ConvCase{1, 3, 7, 9, 4, 3, 3, 1, 1, 1, 1, 1, 1, 1, 1, 1},   // 3x3 same
+                      ConvCase{2, 4, 8, 5, 6, 3, 3, 2, 2, 1, 1, 1, 1, 1, 1, 1},   // stride 2, batch 2
+                      ConvCase{1, 5, 6, 6, 3, 1, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1},   // 1x1
+                      ConvCase{1, 6, 9, 7, 6, 3, 3, 1, 1, 1, 1, 1, 1, 1, 1, 6},   // depthwise
+                      ConvCase{1, 6, 9, 7, 6, 3, 3, 2, 2, 1, 1, 1, 1, 1, 1, 6},   // depthwise stride 2
+                      ConvCase{1, 4, 8, 8, 6, 3, 3, 1, 1, 0, 2, 1, 0, 1, 1, 2},   // groups 2, asymmetric pads
+                      ConvCase{1, 3, 9, 11, 2, 3, 2, 1, 2, 2, 1, 2, 1, 2, 3, 1},  // dilation, rectangular kernel
+                      ConvCase{1, 2, 16, 16, 3, 4, 4, 4, 4, 0, 0, 0, 0, 1, 1, 1},  // AFPN 4x4 stride 4
+                      ConvCase{1, 2, 16, 16, 3, 8, 8, 8, 8, 0, 0, 0, 0, 1, 1, 1},  // 8x8 stride 8
+                      ConvCase{1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1}));
+
+TEST(Conv2dReference, FusedActivationIsTheActivationOfTheSum) {
+  Conv2dShape s;
+  s.ic = 3; s.ih = 5; s.iw = 4; s.oc = 2; s.kh = s.kw = 3; s.pad_top = s.pad_left = 1; s.oh = 5; s.ow = 4;
+  const auto x = random_vec(60, 4), w = random_vec(54, 5), b = random_vec(2, 6);
+  std::vector<float> plain(40), silu(40), sig(40);
+  conv2d_reference(s, x.data(), w.data(), b.data(), Activation::kNone, plain.data(), 0, 2);
+  conv2d_reference(s, x.data(), w.data(), b.data(), Activation::kSilu, silu.data(), 0, 2);
+  conv2d_reference(s, x.data(), w.data(), b.data(), Activation::kSigmoid, sig.data(), 0, 2);
+  for (size_t i = 0; i < 40; ++i) {
+    EXPECT_EQ(silu[i], silu_ref(plain[i]));
+    EXPECT_EQ(sig[i], sigmoid_ref(plain[i]));
+  }
+  // Splitting the planes (as threads do) gives the same bits.
+  std::vector<float> parts(40);
+  conv2d_reference(s, x.data(), w.data(), b.data(), Activation::kSilu, parts.data(), 0, 1);
+  conv2d_reference(s, x.data(), w.data(), b.data(), Activation::kSilu, parts.data(), 1, 2);
+  EXPECT_EQ(parts, silu);
+}
+
+TEST(Activations, HandValues) {
+  EXPECT_FLOAT_EQ(sigmoid_ref(0.0f), 0.5f);
+  EXPECT_FLOAT_EQ(silu_ref(0.0f), 0.0f);
+  EXPECT_NEAR(silu_ref(1.0f), 0.7310585786, 1e-7);
+  EXPECT_NEAR(silu_ref(-3.0f), -3.0 / (1.0 + std::exp(3.0)), 1e-7);
+  EXPECT_EQ(sigmoid_ref(-200.0f), 0.0f);  // no NaN when exp overflows
+  EXPECT_EQ(silu_ref(-200.0f), -0.0f);
+}
+
+TEST(MaxPoolReference, HandValuesPaddingAndNan) {
+  // 1x1x3x4, kernel 2, stride 1, pad 1 (left/top): padding never wins, even over negatives.
+  const std::vector<float> x = {-1, -2, -3, -4, -5, -6, -7, -8, -9, -10, -11, -12};
+  Pool2dShape s{1, 1, 3, 4, 3, 4, 2, 2, 1, 1, 1, 1, 1, 1};
+  std::vector<float> y(12);
+  maxpool2d_reference(s, x.data(), y.data(), 0, 1);
+  const std::vector<float> want = {-1, -1, -2, -3, -1, -1, -2, -3, -5, -5, -6, -7};
+  EXPECT_EQ(y, want);
+  std::vector<float> xn = x;
+  xn[5] = std::numeric_limits<float>::quiet_NaN();
+  maxpool2d_reference(s, xn.data(), y.data(), 0, 1);
+  EXPECT_TRUE(std::isnan(y[5]) && std::isnan(y[6]) && std::isnan(y[9]) && std::isnan(y[10]));
+  EXPECT_EQ(y[0], -1.0f);
+}
+
+TEST(ResizeReference, BilinearHalfPixelAndNearestHandValues) {
+  const std::vector<float> x = {1, 2, 3, 4};  // 2x2
+  const auto t = resize_axis_taps(true, ResizeCoord::kHalfPixel, ResizeNearest::kFloor, 2, 4, 2.0f);
+  std::vector<float> y(16);
+  resize2d_reference(true, t, t, x.data(), 2, 2, y.data(), 0, 1);
+  // Row weights (1, .75/.25, .25/.75, 1) on rows [1 2] and [3 4].
+  const std::vector<float> want = {1, 1.25f, 1.75f, 2, 1.5f, 1.75f, 2.25f, 2.5f, 2.5f, 2.75f, 3.25f, 3.5f, 3, 3.25f, 3.75f, 4};
+  EXPECT_EQ(y, want);
+  const auto tn = resize_axis_taps(false, ResizeCoord::kAsymmetric, ResizeNearest::kFloor, 2, 4, 2.0f);
+  resize2d_reference(false, tn, tn, x.data(), 2, 2, y.data(), 0, 1);
+  const std::vector<float> rep = {1, 1, 2, 2, 1, 1, 2, 2, 3, 3, 4, 4, 3, 3, 4, 4};
+  EXPECT_EQ(y, rep);
+  const auto ta = resize_axis_taps(true, ResizeCoord::kAlignCorners, ResizeNearest::kFloor, 2, 3, 1.5f);
+  std::vector<float> y3(9);
+  resize2d_reference(true, ta, ta, x.data(), 2, 2, y3.data(), 0, 1);
+  EXPECT_EQ(y3[1], 1.5f);
+  EXPECT_EQ(y3[4], 2.5f);
+  EXPECT_EQ(y3[8], 4.0f);
+}
+
+TEST(SoftmaxReference, AxisInTheMiddleAndLargeValues) {
+  // [2, 3, 2], softmax over the middle axis.
+  const std::vector<float> x = {0, 1000, 1, 1001, 2, 1002, -1, 5, -1, 5, -1, 5};
+  std::vector<float> y(12);
+  softmax_reference(x.data(), y.data(), 2, 3, 2, 0, 4);
+  const double e0 = 1 / (1 + std::exp(1.0) + std::exp(2.0));
+  EXPECT_NEAR(y[0], e0, 1e-7);
+  EXPECT_NEAR(y[1], e0, 1e-7);  // shifted by 1000: no overflow
+  EXPECT_NEAR(y[4], std::exp(2.0) * e0, 1e-7);
+  for (int k = 6; k < 12; ++k) EXPECT_NEAR(y[static_cast<size_t>(k)], 1.0 / 3, 1e-7);
+}
+
+TEST(MatMulReference, MatchesFloat64) {
+  const int64_t m = 5, k = 17, n = 7;
+  const auto a = random_vec(static_cast<size_t>(m * k), 8), b = random_vec(static_cast<size_t>(k * n), 9);
+  std::vector<float> c(static_cast<size_t>(m * n));
+  matmul_reference(a.data(), b.data(), c.data(), m, k, n, 0, m);
+  for (int64_t i = 0; i < m; ++i)
+    for (int64_t j = 0; j < n; ++j) {
+      double acc = 0;
+      for (int64_t p = 0; p < k; ++p) acc += static_cast<double>(a[static_cast<size_t>(i * k + p)]) * b[static_cast<size_t>(p * n + j)];
+      EXPECT_NEAR(c[static_cast<size_t>(i * n + j)], acc, 1e-5);
+    }
+}
+
+TEST(BinaryReference, BroadcastsEveryElementAndIntegerDivision) {
+  NdShape out;
+  out.rank = 3;
+  out.d[0] = 2; out.d[1] = 4; out.d[2] = 3;
+  std::vector<float> a = {1, 2, 3, 4, 5, 6};  // [2, 1, 3]
+  std::vector<float> b = {10, 20, 30, 40};    // [4, 1]
+  const int64_t sa[3] = {3, 0, 1}, sb[3] = {0, 1, 0};
+  std::vector<float> y(24);
+  binary_reference<float>(BinaryOp::kSub, out, a.data(), sa, b.data(), sb, y.data(), 0, 8);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(y[static_cast<size_t>((i * 4 + j) * 3 + k)], a[static_cast<size_t>(i * 3 + k)] - b[static_cast<size_t>(j)]);
+  NdShape one;
+  one.rank = 1;
+  one.d[0] = 4;
+  const std::vector<int64_t> p = {7, -7, 7, 5}, q = {2, 2, 0, -5};
+  const int64_t s1[1] = {1};
+  std::vector<int64_t> r(4);
+  binary_reference<int64_t>(BinaryOp::kDiv, one, p.data(), s1, q.data(), s1, r.data(), 0, 1);
+  EXPECT_EQ(r, (std::vector<int64_t>{3, -3, 0, -1}));  // truncation; /0 gives 0, never a trap
+}
+
+TEST(StridedCopy, TransposeAndReverse) {
+  const std::vector<int32_t> x = {0, 1, 2, 3, 4, 5};  // [2, 3]
+  NdShape d;
+  d.rank = 2;
+  d.d[0] = 3; d.d[1] = 2;
+  const int64_t st[2] = {1, 3};
+  std::vector<int32_t> y(6);
+  strided_copy(4, d, reinterpret_cast<const uint8_t*>(x.data()), st, reinterpret_cast<uint8_t*>(y.data()));
+  EXPECT_EQ(y, (std::vector<int32_t>{0, 3, 1, 4, 2, 5}));
+  NdShape r;
+  r.rank = 1;
+  r.d[0] = 6;
+  const int64_t back[1] = {-1};
+  strided_copy(4, r, reinterpret_cast<const uint8_t*>(x.data() + 5), back, reinterpret_cast<uint8_t*>(y.data()));
+  EXPECT_EQ(y, (std::vector<int32_t>{5, 4, 3, 2, 1, 0}));
+}
+
+}  // namespace
+}  // namespace irtrack

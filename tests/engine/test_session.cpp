@@ -1,0 +1,238 @@
+// The Session API on hand-built graphs: results, errors on bad graphs and bad inputs (each a
+// message naming the problem), determinism across runs and thread counts, and model files
+// that are corrupt.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "engine/graph/shape_inference.h"
+#include "engine/model/model_file.h"
+#include "engine/runtime/session.h"
+#include "tests/engine/graph_builder.h"
+
+namespace irtrack {
+namespace {
+
+using namespace testing_graph;
+
+std::vector<float> random_vec(size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> d(-1.0f, 1.0f);
+  std::vector<float> v(n);
+  for (float& x : v) x = d(rng);
+  return v;
+}
+
+// images [1, 4, 12, 10] -> Conv 3x3 (SiLU) -> Conv 3x3 stride 2 depthwise -> Add bias row -> y
+Graph conv_graph() {
+  Graph g;
+  const int32_t x = input(&g, "images", {1, 4, 12, 10});
+  const int32_t w1 = fconst(&g, "w1", {8, 4, 3, 3}, random_vec(8 * 4 * 9, 1));
+  const int32_t b1 = fconst(&g, "b1", {8}, random_vec(8, 2));
+  const int32_t w2 = fconst(&g, "w2", {8, 1, 3, 3}, random_vec(8 * 9, 3));
+  const int32_t row = fconst(&g, "row", {5}, random_vec(5, 4));
+  const int32_t c1 = activation(&g, "c1"), c2 = activation(&g, "c2"), y = activation(&g, "y");
+  Node& n1 = node(&g, "Conv", {x, w1, b1}, {c1}, "/conv1");
+  n1.attributes["pads"] = ints({1, 1, 1, 1});
+  n1.attributes["activation"] = text("silu");
+  Node& n2 = node(&g, "Conv", {c1, w2}, {c2}, "/dw");
+  n2.attributes["pads"] = ints({1, 1, 1, 1});
+  n2.attributes["strides"] = ints({2, 2});
+  n2.attributes["group"] = integer(8);
+  node(&g, "Add", {c2, row}, {y}, "/add");
+  output(&g, y, {1, 8, 6, 5});
+  return g;
+}
+
+std::vector<float> run(Graph g, int threads, const std::vector<float>& x, Session* keep = nullptr) {
+  Session local;
+  Session& s = keep ? *keep : local;
+  SessionOptions o;
+  o.threads = threads;
+  Status st = s.load_graph(std::move(g), o);
+  EXPECT_TRUE(st.ok()) << st.message();
+  if (!st.ok()) return {};
+  st = s.set_input(0, DType::kFloat32, {1, 4, 12, 10}, x.data());
+  EXPECT_TRUE(st.ok()) << st.message();
+  EXPECT_TRUE(s.run().ok());
+  const TensorInfo& t = s.output_info(0);
+  std::vector<float> y(static_cast<size_t>(t.count()));
+  std::memcpy(y.data(), s.output_data(0), y.size() * 4);
+  return y;
+}
+
+TEST(Session, RunsAConvGraphAndIsBitIdenticalAcrossThreadsAndRuns) {
+  const auto x = random_vec(4 * 12 * 10, 9);
+  Session s;
+  const std::vector<float> y1 = run(conv_graph(), 1, x, &s);
+  ASSERT_EQ(y1.size(), 8u * 6 * 5);
+  EXPECT_EQ(s.output_info(0).shape, (std::vector<int64_t>{1, 8, 6, 5}));
+  // Spot-check one output against the formula: SiLU conv then depthwise conv then + row.
+  {
+    Graph g = conv_graph();
+    auto f = [&](int32_t id, size_t i) {
+      float v;
+      std::memcpy(&v, g.tensors[static_cast<size_t>(id)].data + 4 * i, 4);
+      return static_cast<double>(v);
+    };
+    auto c1 = [&](int64_t oc, int64_t r, int64_t q) {
+      double acc = f(2, static_cast<size_t>(oc));
+      for (int64_t ic = 0; ic < 4; ++ic)
+        for (int64_t u = 0; u < 3; ++u)
+          for (int64_t v = 0; v < 3; ++v) {
+            const int64_t rr = r + u - 1, qq = q + v - 1;
+            if (rr < 0 || rr >= 12 || qq < 0 || qq >= 10) continue;
+            acc += x[static_cast<size_t>((ic * 12 + rr) * 10 + qq)] * f(1, static_cast<size_t>(((oc * 4 + ic) * 3 + u) * 3 + v));
+          }
+      return acc / (1 + std::exp(-acc));
+    };
+    const int64_t oc = 5, r = 2, q = 3;
+    double acc = 0;
+    for (int64_t u = 0; u < 3; ++u)
+      for (int64_t v = 0; v < 3; ++v) {
+        const int64_t rr = 2 * r + u - 1, qq = 2 * q + v - 1;
+        if (rr < 0 || rr >= 12 || qq < 0 || qq >= 10) continue;
+        acc += c1(oc, rr, qq) * f(3, static_cast<size_t>((oc * 3 + u) * 3 + v));
+      }
+    acc += f(4, static_cast<size_t>(q));
+    EXPECT_NEAR(y1[static_cast<size_t>((oc * 6 + r) * 5 + q)], acc, 1e-5);
+  }
+  ASSERT_TRUE(s.run().ok());  // the input survives a run
+  EXPECT_EQ(0, std::memcmp(s.output_data(0), y1.data(), y1.size() * 4));
+  for (int threads : {2, 3, 4}) EXPECT_EQ(run(conv_graph(), threads, x), y1) << threads << " threads";
+  EXPECT_GT(s.flops(), 2 * 8 * 4 * 9 * 120);
+  EXPECT_GT(s.arena_bytes(), 0u);
+}
+
+TEST(Session, InputMismatchesAreErrorsNamingTheInput) {
+  Session s;
+  ASSERT_TRUE(s.load_graph(conv_graph(), SessionOptions()).ok());
+  const std::vector<float> x(480, 0.0f);
+  Status st = s.set_input(0, DType::kFloat32, {1, 4, 10, 12}, x.data());
+  EXPECT_NE(st.message().find("input 'images' has shape [1,4,12,10], given [1,4,10,12]"), std::string::npos) << st.message();
+  st = s.set_input(0, DType::kFloat64, {1, 4, 12, 10}, x.data());
+  EXPECT_NE(st.message().find("input 'images' is float32, given float64"), std::string::npos) << st.message();
+  st = s.set_input(1, DType::kFloat32, {1, 4, 12, 10}, x.data());
+  EXPECT_NE(st.message().find("input 1 does not exist"), std::string::npos) << st.message();
+}
+
+void expect_load_error(Graph g, const std::string& fragment) {
+  Session s;
+  const Status st = s.load_graph(std::move(g), SessionOptions());
+  ASSERT_FALSE(st.ok()) << "expected: " << fragment;
+  EXPECT_NE(st.message().find(fragment), std::string::npos) << st.message();
+}
+
+TEST(Session, BadGraphsAreErrorsNamingTheNode) {
+  {
+    Graph g = conv_graph();
+    g.nodes[0].op = "Einsum";
+    expect_load_error(std::move(g), "unsupported op 'Einsum' in node '/conv1'");
+  }
+  {
+    Graph g = conv_graph();
+    g.nodes[1].attributes["group"] = integer(3);
+    expect_load_error(std::move(g), "node '/dw' (Conv): channels");
+  }
+  {
+    Graph g = conv_graph();
+    std::swap(g.nodes[0], g.nodes[1]);
+    expect_load_error(std::move(g), "node '/dw' (Conv): reads 'c1' before any node writes it");
+  }
+  {
+    Graph g = conv_graph();
+    g.tensors[static_cast<size_t>(g.outputs[0])].shape = {1, 8, 6, 6};
+    expect_load_error(std::move(g), "output 'y' is declared float32[1,8,6,6] but computes to float32[1,8,6,5]");
+  }
+  {
+    Graph g = conv_graph();
+    g.nodes[0].attributes["pads"] = ints({1, 1});
+    expect_load_error(std::move(g), "node '/conv1' (Conv): strides, dilations or pads have the wrong length");
+  }
+  {
+    Graph g = conv_graph();
+    g.nodes[0].attributes["activation"] = text("gelu");
+    expect_load_error(std::move(g), "activation 'gelu' is not supported");
+  }
+  {
+    Graph g = conv_graph();
+    g.nodes[0].attributes["mystery"] = integer(1);
+    expect_load_error(std::move(g), "attribute 'mystery' is not supported");
+  }
+  {
+    Graph g = conv_graph();
+    g.inputs.push_back(1);  // a constant listed as an input
+    expect_load_error(std::move(g), "graph input 'w1' is a constant");
+  }
+  {
+    Graph g;
+    const int32_t x = input(&g, "x", {1, 1 << 20, 1 << 20, 16});
+    const int32_t y = activation(&g, "y");
+    node(&g, "Sigmoid", {x}, {y});
+    output(&g, y, {1, 1 << 20, 1 << 20, 16});
+    expect_load_error(std::move(g), "tensor 'x' [1,1048576,1048576,16] is larger than 64 GiB");
+  }
+}
+
+TEST(Session, CorruptModelFilesAreErrors) {
+  // A model file holds every tensor's shape (the converter infers them); the loader checks it.
+  Graph g = conv_graph();
+  ASSERT_TRUE(infer_shapes(&g).ok());
+  std::string image;
+  ASSERT_TRUE(serialize_model(g, &image).ok());
+  {
+    std::string no_shapes;
+    ASSERT_TRUE(serialize_model(conv_graph(), &no_shapes).ok());
+    Session s;
+    const Status st = s.load_image(reinterpret_cast<const uint8_t*>(no_shapes.data()), no_shapes.size(), "bare", SessionOptions());
+    EXPECT_NE(st.message().find("tensor 'c1' is stored as [] but computes to [1,8,12,10]"), std::string::npos) << st.message();
+  }
+  {
+    Session s;
+    const Status st = s.load_image(reinterpret_cast<const uint8_t*>(image.data()), image.size(), "good", SessionOptions());
+    ASSERT_TRUE(st.ok()) << st.message();
+  }
+  std::string flipped = image;
+  flipped[image.size() / 2] ^= 0x10;
+  Session s1;
+  Status st = s1.load_image(reinterpret_cast<const uint8_t*>(flipped.data()), flipped.size(), "flipped", SessionOptions());
+  EXPECT_NE(st.message().find("checksum mismatch"), std::string::npos) << st.message();
+  Session s2;
+  st = s2.load_image(reinterpret_cast<const uint8_t*>(image.data()), image.size() - 100, "cut", SessionOptions());
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("cut"), std::string::npos) << st.message();
+  std::string v2 = image;
+  v2[8] = 2;
+  Session s3;
+  st = s3.load_image(reinterpret_cast<const uint8_t*>(v2.data()), v2.size(), "v2", SessionOptions());
+  EXPECT_NE(st.message().find("model format version 2"), std::string::npos) << st.message();
+}
+
+TEST(Session, ShapeChainOpsFoldAndRunOnIntegers) {
+  // Gather of an int64 constant by a runtime index is legal at run time; an index out of range
+  // is a run-time error naming the node, not a crash.
+  Graph g;
+  const int32_t idx = input(&g, "idx", {2}, DType::kInt64);
+  const int32_t table = iconst(&g, "table", {4}, {10, 20, 30, 40});
+  const int32_t y = activation(&g, "y");
+  node(&g, "Gather", {table, idx}, {y}, "/gather");
+  g.tensors[static_cast<size_t>(y)].dtype = DType::kInt64;
+  output(&g, y, {2});
+  Session s;
+  ASSERT_TRUE(s.load_graph(std::move(g), SessionOptions()).ok());
+  const int64_t good[2] = {3, -4};
+  ASSERT_TRUE(s.set_input(0, DType::kInt64, {2}, good).ok());
+  ASSERT_TRUE(s.run().ok());
+  const int64_t* out = static_cast<const int64_t*>(s.output_data(0));
+  EXPECT_EQ(out[0], 40);
+  EXPECT_EQ(out[1], 10);
+  const int64_t bad[2] = {0, 4};
+  ASSERT_TRUE(s.set_input(0, DType::kInt64, {2}, bad).ok());
+  const Status st = s.run();
+  EXPECT_NE(st.message().find("node '/gather' (Gather): index 4 out of range [-4, 4)"), std::string::npos) << st.message();
+}
+
+}  // namespace
+}  // namespace irtrack
