@@ -15,3 +15,8 @@ if(IRTRACK_WITH_OPENCV)
   target_compile_definitions(bench_frame_dynamics PRIVATE IRTRACK_SHARED_DIR="${IRTRACK_SHARED_DIR}")
   set_target_properties(bench_frame_dynamics PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 endif()
+
+add_executable(bench_engine bench_engine.cpp)
+target_link_libraries(bench_engine PRIVATE irtrack_engine benchmark::benchmark)
+target_compile_definitions(bench_engine PRIVATE IRTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(bench_engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

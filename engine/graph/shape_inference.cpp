@@ -63,7 +63,7 @@ Status fold_constants(Graph* g, int* folded) {
       continue;
     }
     std::unique_ptr<OpKernel> kernel;
-    IRTRACK_RETURN_IF_ERROR(find_op(n.op)->create(*g, n, &kernel));
+    IRTRACK_RETURN_IF_ERROR(find_op(n.op)->create(*g, n, KernelOptions(), &kernel));  // folding: reference
     std::vector<TensorRef> in(n.inputs.size()), out(n.outputs.size());
     for (size_t i = 0; i < n.inputs.size(); ++i) {
       if (n.inputs[i] < 0) continue;

@@ -41,10 +41,20 @@ class OpKernel {
   virtual Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t n_out, ThreadPool* pool) = 0;
 };
 
+// Which implementation an op's kernel uses: the scalar reference, or the fastest the CPU runs
+// (SIMD kernels choose their ISA and may prepack weights in create(); until they exist every
+// op creates its reference kernel for both). Reference kernels stay selectable: fast kernels
+// are tested against them.
+enum class KernelSet { kReference, kFast };
+
+struct KernelOptions {
+  KernelSet set = KernelSet::kReference;
+};
+
 struct OpDef {
   const char* op;
   Status (*infer)(const Graph& g, const Node& n, std::vector<TensorType>* outs);
-  Status (*create)(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out);
+  Status (*create)(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out);
   // Floating-point operations of one run (multiply-add = 2); 0 for data movement.
   int64_t (*flops)(const Graph& g, const Node& n);
 };

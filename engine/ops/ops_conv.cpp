@@ -91,7 +91,7 @@ class ConvKernel : public OpKernel {
   ConvParams p_;
 };
 
-Status create_conv(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_conv(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   ConvParams p;
   IRTRACK_RETURN_IF_ERROR(conv_params(g, n, &p));
   out->reset(new ConvKernel(p));

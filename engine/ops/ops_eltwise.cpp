@@ -76,7 +76,7 @@ class BinaryKernel : public OpKernel {
 };
 
 template <BinaryOp kOp>
-Status create_binary(const Graph&, const Node&, std::unique_ptr<OpKernel>* out) {
+Status create_binary(const Graph&, const Node&, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   out->reset(new BinaryKernel(kOp));
   return Status::Ok();
 }
@@ -114,7 +114,7 @@ class ActivationKernel : public OpKernel {
 };
 
 template <Activation kAct>
-Status create_activation(const Graph&, const Node&, std::unique_ptr<OpKernel>* out) {
+Status create_activation(const Graph&, const Node&, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   out->reset(new ActivationKernel(kAct));
   return Status::Ok();
 }
@@ -141,7 +141,7 @@ class CopyKernel : public OpKernel {
   }
 };
 
-Status create_copy(const Graph&, const Node&, std::unique_ptr<OpKernel>* out) {
+Status create_copy(const Graph&, const Node&, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   out->reset(new CopyKernel);
   return Status::Ok();
 }
@@ -253,7 +253,7 @@ class CastKernel : public OpKernel {
   std::string label_;
 };
 
-Status create_cast(const Graph&, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_cast(const Graph&, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   out->reset(new CastKernel(node_label(n)));
   return Status::Ok();
 }
@@ -272,7 +272,7 @@ void register_eltwise_ops(std::vector<OpDef>* ops) {
 }
 
 // Shared with the other op files: a plain copy kernel (Reshape and friends).
-Status create_copy_kernel(std::unique_ptr<OpKernel>* out) { return create_copy(Graph(), Node(), out); }
+Status create_copy_kernel(std::unique_ptr<OpKernel>* out) { return create_copy(Graph(), Node(), KernelOptions(), out); }
 void parallel_rows(ThreadPool* pool, int64_t items, int64_t work, const RangeFn& fn) { run_split(pool, items, work, fn); }
 
 }  // namespace irtrack

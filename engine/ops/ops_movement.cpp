@@ -72,7 +72,7 @@ class ConcatKernel : public OpKernel {
   int64_t axis_;
 };
 
-Status create_concat(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_concat(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   int64_t axis;
   IRTRACK_RETURN_IF_ERROR(normalize_axis(n, attr_int(n, "axis", 0), static_cast<int64_t>(input_tensor(g, n, 0)->shape.size()), &axis));
   out->reset(new ConcatKernel(axis));
@@ -150,7 +150,7 @@ class SplitKernel : public OpKernel {
   int64_t axis_;
 };
 
-Status create_split(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_split(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   int64_t axis;
   std::vector<int64_t> sizes;
   IRTRACK_RETURN_IF_ERROR(split_sizes(g, n, &axis, &sizes));
@@ -238,7 +238,7 @@ class SliceKernel : public OpKernel {
   SlicePlan p_;
 };
 
-Status create_slice(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_slice(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   SlicePlan p;
   IRTRACK_RETURN_IF_ERROR(slice_plan(g, n, &p));
   out->reset(new SliceKernel(std::move(p)));
@@ -288,7 +288,7 @@ class TransposeKernel : public OpKernel {
   std::vector<int64_t> perm_;
 };
 
-Status create_transpose(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_transpose(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   std::vector<int64_t> perm;
   IRTRACK_RETURN_IF_ERROR(transpose_perm(g, n, &perm));
   out->reset(new TransposeKernel(std::move(perm)));
@@ -318,7 +318,7 @@ class ExpandKernel : public OpKernel {
   }
 };
 
-Status create_expand(const Graph&, const Node&, std::unique_ptr<OpKernel>* out) {
+Status create_expand(const Graph&, const Node&, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   out->reset(new ExpandKernel);
   return Status::Ok();
 }
@@ -369,7 +369,7 @@ class GatherKernel : public OpKernel {
   std::string label_;
 };
 
-Status create_gather(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_gather(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   int64_t axis;
   IRTRACK_RETURN_IF_ERROR(normalize_axis(n, attr_int(n, "axis", 0), static_cast<int64_t>(input_tensor(g, n, 0)->shape.size()), &axis));
   out->reset(new GatherKernel(axis, node_label(n)));

@@ -65,7 +65,7 @@ class MaxPoolKernel : public OpKernel {
   Pool2dShape s_;
 };
 
-Status create_maxpool(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_maxpool(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   Pool2dShape s;
   IRTRACK_RETURN_IF_ERROR(pool_params(g, n, &s));
   out->reset(new MaxPoolKernel(s));
@@ -165,7 +165,7 @@ class ResizeKernel : public OpKernel {
   ResizeAxisTaps th_, tw_;
 };
 
-Status create_resize(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_resize(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   ResizeParams p;
   IRTRACK_RETURN_IF_ERROR(resize_params(g, n, &p));
   const auto& xs = input_tensor(g, n, 0)->shape;
@@ -220,7 +220,7 @@ class SoftmaxKernel : public OpKernel {
   int64_t axis_;
 };
 
-Status create_softmax(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_softmax(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   int64_t axis;
   IRTRACK_RETURN_IF_ERROR(softmax_axis(g, n, &axis));
   out->reset(new SoftmaxKernel(axis));
@@ -309,7 +309,7 @@ class MatMulKernel : public OpKernel {
   MatMulShape s_;
 };
 
-Status create_matmul(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_matmul(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   MatMulShape s;
   IRTRACK_RETURN_IF_ERROR(matmul_shape(g, n, &s));
   out->reset(new MatMulKernel(std::move(s)));
@@ -359,7 +359,7 @@ class BatchNormKernel : public OpKernel {
   float eps_;
 };
 
-Status create_batchnorm(const Graph&, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_batchnorm(const Graph&, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   out->reset(new BatchNormKernel(static_cast<float>(attr_float(n, "epsilon", 1e-5))));
   return Status::Ok();
 }

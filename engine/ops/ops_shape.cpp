@@ -34,7 +34,7 @@ class ShapeKernel : public OpKernel {
   int64_t start_;
 };
 
-Status create_shape_op(const Graph& g, const Node& n, std::unique_ptr<OpKernel>* out) {
+Status create_shape_op(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   const int64_t r = static_cast<int64_t>(input_tensor(g, n, 0)->shape.size());
   int64_t start = attr_int(n, "start", 0);
   if (start < 0) start += r;
@@ -42,7 +42,7 @@ Status create_shape_op(const Graph& g, const Node& n, std::unique_ptr<OpKernel>*
   return Status::Ok();
 }
 
-Status create_copy_op(const Graph&, const Node&, std::unique_ptr<OpKernel>* out) { return create_copy_kernel(out); }
+Status create_copy_op(const Graph&, const Node&, const KernelOptions&, std::unique_ptr<OpKernel>* out) { return create_copy_kernel(out); }
 
 Status infer_reshape(const Graph& g, const Node& n, std::vector<TensorType>* outs) {
   IRTRACK_RETURN_IF_ERROR(check_arity(n, 2, 2, 1));

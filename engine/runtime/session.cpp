@@ -121,6 +121,9 @@ Status Session::prepare() {
   }
 
   plan_ = plan_memory(g, !options_.keep_intermediates);
+  if (options_.max_arena_bytes && plan_.arena_bytes > options_.max_arena_bytes)
+    return Status::Error("the model needs a " + std::to_string(plan_.arena_bytes) + "-byte arena, above the limit of " +
+                         std::to_string(options_.max_arena_bytes));
   std::free(arena_);
   arena_ = static_cast<uint8_t*>(std::aligned_alloc(kArenaAlignment, std::max<size_t>(plan_.arena_bytes, kArenaAlignment)));
   if (!arena_) return Status::Error("cannot allocate the " + std::to_string(plan_.arena_bytes) + "-byte arena");
@@ -131,7 +134,9 @@ Status Session::prepare() {
   steps_.reserve(g.nodes.size());
   for (const Node& n : g.nodes) {
     Step s;
-    IRTRACK_RETURN_IF_ERROR(find_op(n.op)->create(g, n, &s.kernel));
+    KernelOptions k;
+    k.set = options_.kernels;
+    IRTRACK_RETURN_IF_ERROR(find_op(n.op)->create(g, n, k, &s.kernel));
     for (int32_t id : n.inputs) {
       TensorRef r;
       if (id >= 0) {

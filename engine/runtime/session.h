@@ -28,8 +28,6 @@
 
 namespace irtrack {
 
-enum class KernelSet { kReference, kFast };
-
 struct SessionOptions {
   int threads = 1;
   // kFast selects the SIMD kernels where they exist (issue 5); today every op runs its
@@ -37,6 +35,9 @@ struct SessionOptions {
   KernelSet kernels = KernelSet::kReference;
   // Give every tensor its own bytes so all intermediates can be read after run() (--dump-all).
   bool keep_intermediates = false;
+  // Refuse a model whose arena would exceed this many bytes (0: no limit) — for devices with
+  // a memory budget, and for fuzzing.
+  size_t max_arena_bytes = 0;
 };
 
 class Session {

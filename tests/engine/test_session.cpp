@@ -106,6 +106,14 @@ TEST(Session, RunsAConvGraphAndIsBitIdenticalAcrossThreadsAndRuns) {
   EXPECT_GT(s.arena_bytes(), 0u);
 }
 
+TEST(Session, ArenaLimitIsAnError) {
+  Session s;
+  SessionOptions o;
+  o.max_arena_bytes = 1024;
+  const Status st = s.load_graph(conv_graph(), o);
+  EXPECT_NE(st.message().find("arena, above the limit of 1024"), std::string::npos) << st.message();
+}
+
 TEST(Session, InputMismatchesAreErrorsNamingTheInput) {
   Session s;
   ASSERT_TRUE(s.load_graph(conv_graph(), SessionOptions()).ok());

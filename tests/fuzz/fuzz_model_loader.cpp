@@ -20,8 +20,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::memcpy(&img[16], &n, 8);  // file bytes
   }
   irtrack::Session s;
-  if (!s.load_image(reinterpret_cast<const uint8_t*>(img.data()), img.size(), "fuzz", irtrack::SessionOptions()).ok())
-    return 0;
+  irtrack::SessionOptions o;
+  o.max_arena_bytes = size_t(64) << 20;  // fuzzed shapes may ask for gigabytes
+  if (!s.load_image(reinterpret_cast<const uint8_t*>(img.data()), img.size(), "fuzz", o).ok()) return 0;
   if (s.flops() < 10000000 && s.arena_bytes() < (size_t(16) << 20)) s.run();
   return 0;
 }

@@ -20,6 +20,8 @@ const char kUsage[] =
     "        inputs, outputs, ops, parameters and metadata of a model file\n"
     "  infer MODEL.irm --input X.npy [--output-dir DIR] [--threads N] [--kernels K] [--dump-all DIR]\n"
     "        run a model file on .npy inputs and write its outputs as .npy\n"
+    "  detect MODEL.irm --image FRAME.npy [--threads N] [--conf C] [--iou I] [--max-det K]\n"
+    "        one detector on one H x W x 3 uint8 frame: letterbox, run, decode + NMS, timing\n"
     "  compare A.npy B.npy\n"
     "        max abs / rel / ULP difference and share of bit-identical elements\n"
     "  dynamics --mode fd|of --video PATH --output-dir DIR [options]\n"
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
   if (!std::strcmp(cmd, "compare")) return irtrack::cli::cmd_compare(argc, argv);
   if (!std::strcmp(cmd, "info")) return irtrack::cli::cmd_info(argc, argv);
   if (!std::strcmp(cmd, "infer")) return irtrack::cli::cmd_infer(argc, argv);
+  if (!std::strcmp(cmd, "detect")) return irtrack::cli::cmd_detect(argc, argv);
   if (!std::strcmp(cmd, "convert")) {
 #ifdef IRTRACK_TOOLS_HAVE_ONNX
     return irtrack::cli::cmd_convert(argc, argv);

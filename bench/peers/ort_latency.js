@@ -1,0 +1,44 @@
+#!/usr/bin/env node
+// ONNX Runtime CPU latency of an ONNX model: warm-up, then N timed runs of session.run on a
+// seeded random input; prints one JSON line {model, threads, min_ms, median_ms, runs}.
+//   node bench/peers/ort_latency.js MODEL.onnx --threads 2 --runs 10 --shape 1,3,512,640
+// Intra-op threads as given, inter-op 1, sequential execution, all graph optimisations.
+'use strict';
+const ort = require('onnxruntime-node');
+
+function arg(name, dflt) {
+  const i = process.argv.indexOf(name);
+  return i > 0 && i + 1 < process.argv.length ? process.argv[i + 1] : dflt;
+}
+
+async function main() {
+  const model = process.argv[2];
+  if (!model || model.startsWith('--')) {
+    console.error('usage: ort_latency.js MODEL.onnx [--threads N] [--runs N] [--shape 1,3,512,640]');
+    process.exit(2);
+  }
+  const threads = parseInt(arg('--threads', '1'), 10);
+  const runs = parseInt(arg('--runs', '10'), 10);
+  const shape = arg('--shape', '1,3,512,640').split(',').map(Number);
+  const session = await ort.InferenceSession.create(model, {
+    intraOpNumThreads: threads, interOpNumThreads: 1, executionMode: 'sequential',
+    graphOptimizationLevel: 'all',
+  });
+  const n = shape.reduce((a, b) => a * b, 1);
+  const data = new Float32Array(n);
+  let s = 1;
+  for (let i = 0; i < n; ++i) { s = (s * 1103515245 + 12345) % 2147483648; data[i] = s / 2147483648; }
+  const feeds = { [session.inputNames[0]]: new ort.Tensor('float32', data, shape) };
+  await session.run(feeds);  // warm-up
+  const times = [];
+  for (let r = 0; r < runs; ++r) {
+    const t0 = process.hrtime.bigint();
+    await session.run(feeds);
+    times.push(Number(process.hrtime.bigint() - t0) / 1e6);
+  }
+  times.sort((a, b) => a - b);
+  console.log(JSON.stringify({ model, threads, min_ms: times[0], median_ms: times[Math.floor(runs / 2)], runs,
+                               rss_mb: process.memoryUsage().rss / 1048576 }));
+}
+
+main().catch((e) => { console.error('ort_latency: ' + e.message); process.exit(1); });
