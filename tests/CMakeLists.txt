@@ -64,6 +64,16 @@ if(IRTRACK_WITH_ONNX AND IRTRACK_BUILD_TOOLS)
   irtrack_test(test_converter converter/test_onnx_import.cpp converter/test_golden_models.cpp
                converter/test_onnx_conformance.cpp converter/test_convert_pipeline.cpp)
   target_link_libraries(test_converter PRIVATE irtrack_converter)
+  # Its own binary: it replaces the global operator new to count allocations.
+  irtrack_test(test_run_allocations converter/test_run_allocates_nothing.cpp)
+  target_link_libraries(test_run_allocations PRIVATE irtrack_converter)
+endif()
+
+# The PyTorch reference models against ultralytics' published parameter counts, when this
+# machine has Debian's python3-torch (CI installs only what the C++ tests need).
+execute_process(COMMAND /usr/bin/python3 -c "import torch" RESULT_VARIABLE IRTRACK_NO_TORCH OUTPUT_QUIET ERROR_QUIET)
+if(IRTRACK_NO_TORCH EQUAL 0 AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME reference_models COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/models/test_models.py)
 endif()
 
 # The CLI end to end: exit codes and messages on good and bad input.

@@ -69,3 +69,24 @@ TEST(ConvertPipeline, ErrorsNameTheProblem) {
 
 }  // namespace
 }  // namespace irtrack
+
+namespace irtrack {
+namespace {
+
+TEST(ConvertPipeline, MetadataNeededToRunIsCompleted) {
+  Graph g;
+  ASSERT_TRUE(convert_onnx_file(fixture("conv_silu.onnx"), &g, nullptr).ok());
+  // conv_silu.onnx carries ultralytics-style keys only (imgsz, names, stride).
+  EXPECT_EQ(g.metadata.at("irtrack.input_size"), "8x8");
+  EXPECT_EQ(g.metadata.at("irtrack.strides"), "4");
+  EXPECT_EQ(g.metadata.at("irtrack.names"), "{0: 'drone'}");
+  EXPECT_EQ(g.metadata.at("irtrack.std"), "255,255,255");
+  Graph h;
+  ASSERT_TRUE(convert_onnx_file(std::string(IRTRACK_SOURCE_DIR) + "/tests/fixtures/models/yolo11t-p2345-v11/model.onnx", &h, nullptr).ok());
+  EXPECT_EQ(h.metadata.at("irtrack.strides"), "4,8,16,32");  // as the exporter wrote it
+  EXPECT_EQ(h.metadata.at("irtrack.input_size"), "160x128");
+  EXPECT_EQ(h.metadata.at("irtrack.config"), "yolo11t-p2345-v11");
+}
+
+}  // namespace
+}  // namespace irtrack

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -89,6 +90,7 @@ TEST_P(GoldenModel, MatchesPyTorchAndIsDeterministic) {
       ASSERT_TRUE(std::isfinite(y[r * n + i])) << r << "," << i;
       (r < 4 ? box_err : score_err) = std::max(r < 4 ? box_err : score_err, d);
     }
+  std::printf("%s: max |engine - PyTorch|: boxes %.3g px, scores %.3g\n", GetParam(), box_err, score_err);
   EXPECT_LE(box_err, 1e-3) << "box coordinates (px)";
   EXPECT_LE(score_err, 1e-4) << "scores";
   // The random weights give scores around 0.5: NMS has real work, at the paper's settings and

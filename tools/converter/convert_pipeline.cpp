@@ -8,6 +8,30 @@
 
 namespace irtrack {
 
+namespace {
+
+// The metadata a model file carries so it can run without its ONNX: irtrack.* keys from
+// models/export_onnx.py are kept; otherwise they are derived — the input size from the first
+// input's shape, strides and class names from ultralytics' own keys ("stride", "names"),
+// and ultralytics' preprocessing (channels as given, /255) as the normalisation.
+void complete_metadata(Graph* g) {
+  auto& m = g->metadata;
+  auto set_default = [&](const char* key, const std::string& value) {
+    if (!m.count(key) && !value.empty()) m[key] = value;
+  };
+  if (!g->inputs.empty()) {
+    const auto& s = g->tensors[static_cast<size_t>(g->inputs[0])].shape;
+    if (s.size() == 4) set_default("irtrack.input_size", std::to_string(s[3]) + "x" + std::to_string(s[2]));
+  }
+  set_default("irtrack.mean", "0,0,0");
+  set_default("irtrack.std", "255,255,255");
+  set_default("irtrack.channel_order", "as given");
+  if (m.count("stride")) set_default("irtrack.strides", m["stride"]);
+  if (m.count("names")) set_default("irtrack.names", m["names"]);
+}
+
+}  // namespace
+
 Status finish_conversion(Graph* gp, ConvertReport* r) {
   Graph& g = *gp;
   ConvertReport local;
@@ -20,6 +44,7 @@ Status finish_conversion(Graph* gp, ConvertReport* r) {
   if (st.ok()) st = fuse_conv_activation(&g, &r->fused_activations);
   if (st.ok()) eliminate_dead(&g, &r->removed_nodes);
   if (st.ok()) st = infer_shapes(&g);
+  if (st.ok()) complete_metadata(&g);
   return st;
 }
 

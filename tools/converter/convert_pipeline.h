@@ -1,6 +1,8 @@
 // The converter's pipeline from an ONNX file to a graph ready to write as a model file:
 // import -> constant folding (with shape inference) -> BatchNorm folding -> SiLU recognition
-// -> Conv + activation fusion -> dead-code elimination -> final shape inference.
+// -> Conv + activation fusion -> dead-code elimination -> final shape inference -> the
+// run-time metadata (irtrack.input_size, mean, std, channel_order, strides, names), derived
+// from the model when the exporter did not write it.
 #pragma once
 
 #include <string>

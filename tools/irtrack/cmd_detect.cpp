@@ -39,7 +39,8 @@ int cmd_detect(int argc, char** argv) {
                  "usage: irtrack detect MODEL.irm --image FRAME.npy [--threads N] [--conf 0.2] [--iou 0.2]\n"
                  "                      [--max-det 5] [--repeat N]\n"
                  "  FRAME.npy: H x W x 3 uint8 (as `irtrack dynamics` writes); letterboxed to the model\n"
-                 "  input (pad 114, /255); prints boxes in frame pixels (x1 y1 x2 y2 score)\n");
+                 "  input (pad 114; (v - mean) / std from the model's metadata, default /255);\n"
+                 "  prints boxes in frame pixels (x1 y1 x2 y2 score)\n");
     return help ? 0 : 2;
   }
   if (!st.ok()) {
@@ -86,6 +87,21 @@ int cmd_detect(int argc, char** argv) {
   InputLayout layout;
   layout.width = static_cast<int>(in.shape[3]);
   layout.height = static_cast<int>(in.shape[2]);
+  // Normalisation as the model file declares it (the converter always writes both keys).
+  for (const char* key : {"irtrack.mean", "irtrack.std"}) {
+    const auto it = s.graph().metadata.find(key);
+    if (it == s.graph().metadata.end()) continue;
+    const std::vector<std::string> parts = split_list(it->second);
+    const bool is_mean = std::string(key) == "irtrack.mean";
+    float* dst = is_mean ? layout.mean : layout.std;
+    if (parts.size() != 3) return fail(Status::Error(std::string("metadata ") + key + " = '" + it->second + "' is not three numbers"));
+    for (int c = 0; c < 3; ++c) {
+      double v = 0;
+      st = to_double(key, parts[static_cast<size_t>(c)], &v);
+      if (!st.ok() || (!is_mean && !(v > 0))) return fail(Status::Error(std::string("metadata ") + key + " = '" + it->second + "' is invalid"));
+      dst[c] = static_cast<float>(v);
+    }
+  }
   FusedInputBuilder builder;
   t = std::chrono::steady_clock::now();
   st = builder.build(src, layout, static_cast<float*>(s.input_data(0)));
