@@ -89,6 +89,15 @@ if "$IRTRACK" convert --help >/dev/null 2>&1; then
   expect 1 "--threads must be 1..256" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --threads 0
   expect 1 "--kernels must be reference or fast" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --kernels simd
   expect 2 "usage: irtrack infer" -- "$IRTRACK" infer "$tmp/m.irm"
+  # detect: a real detector (the P3-5 golden fixture, 160x128 input) on a 60x48 frame.
+  "$IRTRACK" convert "$fixtures/../models/yolo11t-p345-v11/model.onnx" -o "$tmp/det.irm" > /dev/null
+  npy "$tmp/frame.npy" '|u1' '(48, 60, 3)' 8640
+  expect 0 "(frame 60x48, model input 160x128)" -- "$IRTRACK" detect "$tmp/det.irm" --image "$tmp/frame.npy" --threads 2
+  expect 0 "decode+NMS" -- "$IRTRACK" detect "$tmp/det.irm" --image "$tmp/frame.npy" --conf 0.5 --max-det 2 --repeat 1
+  expect 1 "first output must be [1, 4 + classes, anchors]" -- "$IRTRACK" detect "$tmp/m.irm" --image "$tmp/frame.npy"
+  expect 1 "need an H x W x 3 uint8 image" -- "$IRTRACK" detect "$tmp/det.irm" --image "$tmp/x.npy"
+  expect 1 "--conf in [0, 1]" -- "$IRTRACK" detect "$tmp/det.irm" --image "$tmp/frame.npy" --conf 2
+  expect 2 "usage: irtrack detect" -- "$IRTRACK" detect "$tmp/det.irm"
   expect 1 "unsupported op 'Einsum'" -- "$IRTRACK" convert "$fixtures/unsupported.onnx" -o "$tmp/u.irm"
   expect 1 "not an ONNX model" -- "$IRTRACK" convert "$tmp/good.json" -o "$tmp/u.irm"
   expect 2 "usage: irtrack convert" -- "$IRTRACK" convert "$fixtures/conv_silu.onnx"
