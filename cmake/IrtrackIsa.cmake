@@ -4,6 +4,7 @@
 # architecture supports, each copy with only that ISA's flags. The copy sees:
 #   IRTRACK_ARCH      the xsimd architecture type (e.g. xsimd::avx2)
 #   IRTRACK_ISA_FN(f) f with the ISA suffix appended (f_avx2), for the dispatch table entry
+#   IRTRACK_ISA_NAME  the ISA name as a string ("avx2")
 # The rest of the library is compiled for the baseline ISA, so nothing but these files may use
 # wider instructions, and the dispatch table decides at run time which copy runs.
 
@@ -37,6 +38,7 @@ function(irtrack_add_isa_variants target source)
     set(content "// Generated: ${stem} compiled for ${isa}.\n"
                 "#define IRTRACK_ARCH ${IRTRACK_ISA_ARCH_${isa}}\n"
                 "#define IRTRACK_ISA_FN(f) f##_${isa}\n"
+                "#define IRTRACK_ISA_NAME \"${isa}\"\n"
                 "#include \"${abs_source}\"\n")
     string(CONCAT content ${content})
     if(EXISTS ${generated})
@@ -47,11 +49,11 @@ function(irtrack_add_isa_variants target source)
     if(NOT old STREQUAL content)
       file(WRITE ${generated} "${content}")
     endif()
-    # GCC 12's AVX-512 intrinsic headers trip -Wmaybe-uninitialized on their own
-    # _mm512_undefined_* placeholders; the warning is silenced for these files only.
+    # GCC 12's AVX-512 intrinsic headers trip -Wmaybe-uninitialized and -Wuninitialized on their own
+    # _mm512_undefined_* placeholders; the warnings are silenced for these files only.
     set(isa_options ${IRTRACK_ISA_FLAGS_${isa}})
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-      list(APPEND isa_options -Wno-maybe-uninitialized)
+      list(APPEND isa_options -Wno-maybe-uninitialized -Wno-uninitialized)
     endif()
     set_source_files_properties(${generated} PROPERTIES
       COMPILE_OPTIONS "${isa_options}"

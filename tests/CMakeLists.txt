@@ -45,7 +45,8 @@ irtrack_test(test_model model/test_model_file.cpp model/test_passes.cpp)
 irtrack_test(test_engine
   engine/test_reference_kernels.cpp
   engine/test_memory_plan.cpp
-  engine/test_session.cpp)
+  engine/test_session.cpp
+  engine/test_conv_fast.cpp)
 irtrack_test(test_framediff
   framediff/test_dynamics_rows.cpp
   framediff/test_frame_dynamics.cpp

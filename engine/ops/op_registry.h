@@ -49,6 +49,7 @@ enum class KernelSet { kReference, kFast };
 
 struct KernelOptions {
   KernelSet set = KernelSet::kReference;
+  int threads = 1;  // the pool's size: kernels size their per-thread scratch by it
 };
 
 struct OpDef {

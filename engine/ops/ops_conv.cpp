@@ -1,10 +1,12 @@
 // Conv (2-D, any kernel, stride, padding, dilation and groups; bias optional; an irtrack
 // attribute "activation" = "silu" | "sigmoid" set by the fusion pass).
 #include <algorithm>
+#include <vector>
 
 #include "engine/ops/op_defs.h"
 #include "engine/ops/op_support.h"
 #include "engine/ops/window_geometry.h"
+#include "kernels/conv/conv2d_fast.h"
 #include "kernels/conv/conv2d_reference.h"
 
 namespace irtrack {
@@ -91,9 +93,69 @@ class ConvKernel : public OpKernel {
   ConvParams p_;
 };
 
-Status create_conv(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
+// The SIMD kernels (kernels/conv/conv2d_fast.h), bit-identical to ConvKernel: weights packed
+// once here, one scratch panel per thread, work split over output rows (or pixel ranges of
+// a 1x1 convolution's flattened plane).
+class FastConvKernel : public OpKernel {
+ public:
+  FastConvKernel(const ConvParams& p, const Conv2dFastTable* t, const float* w, int threads) : p_(p), t_(t) {
+    const Conv2dShape& s = p.s;
+    depthwise_ = conv2d_is_depthwise(s);
+    pointwise_ = conv2d_is_pointwise(s);
+    if (!depthwise_) packed_ = conv2d_pack_weights(s, w, t->mr);
+    scratch_floats_ = static_cast<size_t>(conv2d_fast_scratch_floats(s, t->lanes));
+    scratch_.assign(scratch_floats_ * static_cast<size_t>(threads), 0.0f);
+    threads_ = threads;
+  }
+  Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t, ThreadPool* pool) override {
+    Conv2dFastArgs a;
+    a.s = p_.s;
+    a.x = in[0].as<const float>();
+    a.w = depthwise_ ? in[1].as<const float>() : packed_.data();
+    a.bias = n_in > 2 && in[2].data ? in[2].as<const float>() : nullptr;
+    a.act = p_.act;
+    a.y = out[0].as<float>();
+    a.panel_len = conv2d_fast_panel_len(p_.s, t_->lanes);
+    const int64_t per_image = pointwise_ ? (p_.s.oh * p_.s.ow + kPixelBlock - 1) / kPixelBlock : p_.s.oh;
+    const int64_t plane = p_.s.oh * p_.s.ow;
+    auto body = [&](size_t b, size_t e, int thread) {
+      float* scratch = scratch_.data() + static_cast<size_t>(thread % threads_) * scratch_floats_;
+      for (size_t item = b; item < e;) {
+        // Items are (image, row) or (image, pixel block); consecutive items of one image run
+        // as one range.
+        const int64_t img = static_cast<int64_t>(item) / per_image, first = static_cast<int64_t>(item) % per_image;
+        const int64_t last = std::min<int64_t>(per_image, first + static_cast<int64_t>(e - item));
+        if (pointwise_) t_->pointwise(a, img, first * kPixelBlock, std::min(last * kPixelBlock, plane), scratch);
+        else if (depthwise_) t_->depthwise_rows(a, img, first, last, scratch);
+        else t_->rows(a, img, first, last, scratch);
+        item += static_cast<size_t>(last - first);
+      }
+    };
+    parallel_rows(pool, p_.s.n * per_image, conv2d_flops(p_.s), body);
+    return Status::Ok();
+  }
+
+ private:
+  static constexpr int64_t kPixelBlock = 256;  // pointwise work item (a multiple of 2 vectors)
+  ConvParams p_;
+  const Conv2dFastTable* t_;
+  bool depthwise_ = false, pointwise_ = false;
+  std::vector<float> packed_, scratch_;
+  size_t scratch_floats_ = 0;
+  int threads_ = 1;
+};
+
+Status create_conv(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out) {
   ConvParams p;
   IRTRACK_RETURN_IF_ERROR(conv_params(g, n, &p));
+  const TensorInfo* w = input_tensor(g, n, 1);
+  const Conv2dFastTable* t = k.set == KernelSet::kFast ? conv2d_fast_table(active_isa()) : nullptr;
+  // The fast path needs constant weights to pack (a weight computed at run time stays on the
+  // reference path) and a shape it takes.
+  if (t && w->kind == TensorKind::kConstant && w->data && conv2d_fast_supported(p.s)) {
+    out->reset(new FastConvKernel(p, t, reinterpret_cast<const float*>(w->data), std::max(k.threads, 1)));
+    return Status::Ok();
+  }
   out->reset(new ConvKernel(p));
   return Status::Ok();
 }

@@ -1,5 +1,5 @@
 // Batch operations xsimd 8.1 lacks or gets inexact: float32 <-> float64 halves, widening
-// integer loads, IEEE division. Per-ISA intrinsics chosen with `if constexpr` on the
+// integer loads, IEEE division, fused multiply-add on AVX-512. Per-ISA intrinsics chosen with `if constexpr` on the
 // architecture (only the branch of the compiled ISA is instantiated), with a portable
 // fallback for any other architecture.
 #pragma once
@@ -126,6 +126,23 @@ inline xsimd::batch<float, A> div_exact(const xsimd::batch<float, A>& a, const x
 #endif
   {
     return a / b;
+  }
+}
+
+// a * b + c with one rounding, as std::fma. xsimd 8.1 has no AVX-512 fma kernel and falls
+// back to a multiply and an add (two roundings); FMA3 (the avx2 build) and NEON map to the
+// fused instruction. SSE4.2 has none: xsimd emulates it — callers needing std::fma's bits
+// do not use this on SSE4.2.
+template <class A>
+inline xsimd::batch<float, A> fma_exact(const xsimd::batch<float, A>& a, const xsimd::batch<float, A>& b,
+                                        const xsimd::batch<float, A>& c) {
+#if IRTRACK_X86_INTRINSICS && defined(__AVX512F__)
+  if constexpr (std::is_base_of<xsimd::avx512f, A>::value) {
+    return _mm512_fmadd_ps(a, b, c);
+  } else
+#endif
+  {
+    return xsimd::fma(a, b, c);
   }
 }
 

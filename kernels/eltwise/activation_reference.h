@@ -1,16 +1,16 @@
 // Activations, scalar reference, float32: sigmoid(x) = 1 / (1 + e^-x) and
-// SiLU(x) = x / (1 + e^-x) (PyTorch's formula: one division, not x * sigmoid(x)).
-// e^x is std::exp here; the SIMD issue will replace it by one polynomial shared with the SIMD
-// code, so both give the same bits.
+// SiLU(x) = x / (1 + e^-x) (PyTorch's formula: one division, not x * sigmoid(x)), with e^x
+// from exp_poly.h — the polynomial the SIMD kernels use too, so they give the same bits.
 #pragma once
 
-#include <cmath>
 #include <cstddef>
+
+#include "kernels/eltwise/exp_poly.h"
 
 namespace irtrack {
 
-inline float sigmoid_ref(float x) { return 1.0f / (1.0f + std::exp(-x)); }
-inline float silu_ref(float x) { return x / (1.0f + std::exp(-x)); }
+inline float sigmoid_ref(float x) { return 1.0f / (1.0f + exp_poly(-x)); }
+inline float silu_ref(float x) { return x / (1.0f + exp_poly(-x)); }
 
 enum class Activation { kNone, kSilu, kSigmoid };
 

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "kernels/eltwise/exp_poly.h"
+
 namespace irtrack {
 
 void softmax_reference(const float* x, float* y, int64_t outer, int64_t axis, int64_t inner, int64_t begin,
@@ -16,7 +18,7 @@ void softmax_reference(const float* x, float* y, int64_t outer, int64_t axis, in
     for (int64_t k = 1; k < axis; ++k) m = std::fmax(m, xv[k * inner]);
     float sum = 0.0f;
     for (int64_t k = 0; k < axis; ++k) {
-      const float e = std::exp(xv[k * inner] - m);
+      const float e = exp_poly(xv[k * inner] - m);
       yv[k * inner] = e;
       sum += e;
     }

@@ -1,6 +1,7 @@
 // Softmax over one axis, scalar reference, float32. The tensor is viewed as
 // [outer, axis, inner]; each of the outer*inner vectors is y = e^(x - max) / sum, the sum taken
-// in axis order (the order any vectorised version keeps, across vectors, to stay bit-identical).
+// in axis order (the order any vectorised version keeps, across vectors, to stay bit-identical),
+// e^x from exp_poly.h.
 #pragma once
 
 #include <cstdint>

@@ -1,7 +1,8 @@
 // The engine against PyTorch on every reference detector configuration
 // (tests/fixtures/models/, made by tests/fixtures/make_model_fixtures.py): ONNX -> convert ->
 // model file bytes -> load -> run, then boxes within 1e-3 px, scores within 1e-4, the same
-// detections after NMS, and bit-identical outputs across runs and 1, 2 and 4 threads.
+// detections after NMS, and bit-identical outputs across runs, 1, 2 and 4 threads and the
+// reference and fast kernel sets.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -39,10 +40,10 @@ void load_fixture(const std::string& name, Loaded* l) {
 }
 
 // Runs the model file image with `threads` threads; returns the single output.
-std::vector<float> run_image(const Loaded& l, int threads, int runs = 1) {
-  // One file per configuration and thread count: ctest runs the configurations in parallel.
-  const std::string path =
-      std::string(IRTRACK_BINARY_DIR) + "/golden_" + l.name + "_" + std::to_string(threads) + ".irm";
+std::vector<float> run_image(const Loaded& l, int threads, int runs = 1, KernelSet kernels = KernelSet::kReference) {
+  // One file per configuration, thread count and kernel set: ctest runs configurations in parallel.
+  const std::string path = std::string(IRTRACK_BINARY_DIR) + "/golden_" + l.name + "_" + std::to_string(threads) +
+                           (kernels == KernelSet::kFast ? "_fast" : "") + ".irm";
   {
     FILE* f = std::fopen(path.c_str(), "wb");
     std::fwrite(l.image.data(), 1, l.image.size(), f);
@@ -51,6 +52,7 @@ std::vector<float> run_image(const Loaded& l, int threads, int runs = 1) {
   Session s;
   SessionOptions o;
   o.threads = threads;
+  o.kernels = kernels;
   Status st = s.load(path, o);
   EXPECT_TRUE(st.ok()) << st.message();
   if (!st.ok()) return {};
@@ -114,6 +116,13 @@ TEST_P(GoldenModel, MatchesPyTorchAndIsDeterministic) {
     const std::vector<float> yt = run_image(l, threads);
     ASSERT_EQ(yt.size(), y.size());
     EXPECT_EQ(0, std::memcmp(yt.data(), y.data(), y.size() * 4)) << threads << " threads differ from 1";
+  }
+  // The fast kernels (SIMD convolution on this machine's best ISA) give the reference's bits,
+  // at any thread count.
+  for (int threads : {1, 2, 4}) {
+    const std::vector<float> yf = run_image(l, threads, 2, KernelSet::kFast);
+    ASSERT_EQ(yf.size(), y.size());
+    EXPECT_EQ(0, std::memcmp(yf.data(), y.data(), y.size() * 4)) << "fast kernels, " << threads << " threads";
   }
 }
 

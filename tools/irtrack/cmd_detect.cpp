@@ -29,7 +29,7 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 int cmd_detect(int argc, char** argv) {
   ArgSpec spec;
-  spec.value_flags = {"--image", "--threads", "--conf", "--iou", "--max-det", "--repeat"};
+  spec.value_flags = {"--image", "--threads", "--conf", "--iou", "--max-det", "--repeat", "--kernels"};
   spec.switches = {"--help"};
   Args args;
   Status st = parse_args(argc, argv, 2, spec, &args);
@@ -37,7 +37,7 @@ int cmd_detect(int argc, char** argv) {
   if (help || (st.ok() && (args.positional.size() != 1 || !args.has("--image")))) {
     std::fprintf(help ? stdout : stderr,
                  "usage: irtrack detect MODEL.irm --image FRAME.npy [--threads N] [--conf 0.2] [--iou 0.2]\n"
-                 "                      [--max-det 5] [--repeat N]\n"
+                 "                      [--max-det 5] [--repeat N] [--kernels reference|fast]\n"
                  "  FRAME.npy: H x W x 3 uint8 (as `irtrack dynamics` writes); letterboxed to the model\n"
                  "  input (pad 114; (v - mean) / std from the model's metadata, default /255);\n"
                  "  prints boxes in frame pixels (x1 y1 x2 y2 score)\n");
@@ -61,6 +61,9 @@ int cmd_detect(int argc, char** argv) {
 
   SessionOptions o;
   o.threads = static_cast<int>(threads);
+  const std::string kernels = args.get("--kernels", "fast");
+  if (kernels != "reference" && kernels != "fast") return fail(Status::Error("--kernels must be reference or fast"));
+  o.kernels = kernels == "fast" ? KernelSet::kFast : KernelSet::kReference;
   Session s;
   auto t = std::chrono::steady_clock::now();
   st = s.load(args.positional[0], o);
@@ -135,8 +138,9 @@ int cmd_detect(int argc, char** argv) {
               layout.width, layout.height);
   for (const Detection& d : dets)
     std::printf("  %8.2f %8.2f %8.2f %8.2f  score %.4f  class %d\n", d.x1, d.y1, d.x2, d.y2, d.score, d.label);
-  std::printf("timing: load %.1f ms, input %.3f ms, run %.1f ms%s (%d thread%s, reference kernels), decode+NMS %.3f ms\n",
-              load_ms, input_ms, run_ms, repeat ? " (best of runs)" : "", o.threads, o.threads == 1 ? "" : "s", decode_ms);
+  std::printf("timing: load %.1f ms, input %.3f ms, run %.1f ms%s (%d thread%s, %s kernels), decode+NMS %.3f ms\n",
+              load_ms, input_ms, run_ms, repeat ? " (best of runs)" : "", o.threads, o.threads == 1 ? "" : "s",
+              kernels.c_str(), decode_ms);
   return 0;
 }
 

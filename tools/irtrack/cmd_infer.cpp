@@ -74,7 +74,9 @@ int cmd_infer(int argc, char** argv) {
                  "                     [--threads N] [--kernels reference|fast] [--dump-all DIR] [--repeat N]\n"
                  "  inputs in graph-input order; writes DIR/<output name>.npy for each graph output;\n"
                  "  --dump-all writes every tensor the run computes under its ONNX name;\n"
-                 "  --repeat N runs N more times after the first and prints min / median ms of run()\n");
+                 "  --repeat N runs N more times after the first and prints min / median ms of run()\n"
+                 "  --kernels fast: SIMD kernels where they exist (convolution, on ISAs with FMA), bit-identical\n"
+                 "  to the reference; every other op runs its reference kernel\n");
     return help ? 0 : 2;
   }
   if (!st.ok()) {
@@ -96,8 +98,6 @@ int cmd_infer(int argc, char** argv) {
   if (kernels == "reference") o.kernels = KernelSet::kReference;
   else if (kernels == "fast") o.kernels = KernelSet::kFast;
   else return fail(Status::Error("--kernels must be reference or fast, not '" + kernels + "'"));
-  if (o.kernels == KernelSet::kFast)
-    std::fprintf(stderr, "irtrack infer: note: no fast kernels are built yet; every op runs its reference kernel\n");
   const std::string dump_dir = args.get("--dump-all", "");
   o.keep_intermediates = !dump_dir.empty();
 

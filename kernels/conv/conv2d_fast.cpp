@@ -1,0 +1,59 @@
+// Fast convolution: weight packing, panel geometry and the ISA dispatch (see conv2d_fast.h).
+#include "kernels/conv/conv2d_fast.h"
+
+#include <algorithm>
+
+#include "kernels/common/dispatch.h"
+
+namespace irtrack {
+
+IRTRACK_DECLARE_ISA_TABLES(Conv2dFastTable, conv2d_fast_isa_table)
+
+const Conv2dFastTable* conv2d_fast_table(Isa isa) {
+  static const IsaTables<Conv2dFastTable> tables = [] {
+    IsaTables<Conv2dFastTable> t;
+    IRTRACK_ISA_SET_SSE4(t, conv2d_fast_isa_table)
+    IRTRACK_ISA_SET_AVX2(t, conv2d_fast_isa_table)
+    IRTRACK_ISA_SET_AVX512(t, conv2d_fast_isa_table)
+    IRTRACK_ISA_SET_NEON(t, conv2d_fast_isa_table)
+    return t;
+  }();
+  return tables.select(isa);
+}
+
+bool conv2d_is_pointwise(const Conv2dShape& s) {
+  return s.kh == 1 && s.kw == 1 && s.stride_h == 1 && s.stride_w == 1 && s.pad_top == 0 && s.pad_left == 0 &&
+         s.groups == 1 && s.oh == s.ih && s.ow == s.iw;
+}
+
+bool conv2d_is_depthwise(const Conv2dShape& s) { return s.groups > 1 && s.groups == s.ic && s.groups == s.oc; }
+
+bool conv2d_fast_supported(const Conv2dShape& s) { return s.kw <= 16 && s.kh <= 16; }
+
+std::vector<float> conv2d_pack_weights(const Conv2dShape& s, const float* w, int mr) {
+  const int64_t icg = s.ic / s.groups, ocg = s.oc / s.groups, k = icg * s.kh * s.kw;
+  const int64_t nb = (ocg + mr - 1) / mr;
+  std::vector<float> p(static_cast<size_t>(s.groups * nb * k * mr), 0.0f);
+  for (int64_t g = 0; g < s.groups; ++g)
+    for (int64_t b = 0; b < nb; ++b)
+      for (int64_t m = 0; m < mr && b * mr + m < ocg; ++m) {
+        const int64_t oc = g * ocg + b * mr + m;
+        for (int64_t q = 0; q < k; ++q) p[static_cast<size_t>(((g * nb + b) * k + q) * mr + m)] = w[oc * k + q];
+      }
+  return p;
+}
+
+int64_t conv2d_fast_panel_len(const Conv2dShape& s, int lanes) {
+  const int64_t block = 2 * lanes;
+  const int64_t ow_up = (s.ow + block - 1) / block * block;
+  return ow_up + (s.kw - 1) * s.dil_w / s.stride_w + 1;
+}
+
+int64_t conv2d_fast_scratch_floats(const Conv2dShape& s, int lanes) {
+  const int64_t icg = s.ic / s.groups;
+  if (conv2d_is_pointwise(s)) return icg * 2 * lanes;  // the zero-padded tail block
+  const int64_t rows = conv2d_is_depthwise(s) ? 1 : icg;
+  return rows * s.kh * s.stride_w * conv2d_fast_panel_len(s, lanes);
+}
+
+}  // namespace irtrack

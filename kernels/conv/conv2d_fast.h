@@ -1,0 +1,58 @@
+// Fast 2-D convolution (NCHW float32), one xsimd implementation compiled per ISA, and
+// bit-identical to conv2d_reference: every output keeps the reference's order of operations
+// (acc = 0, fma over K = (ic, kh, kw) in order, + bias, activation with exp_poly). The only
+// difference is the sign of an exactly-zero sum after an underflow (a padded tap is an fma
+// with 0 here, a skipped term there).
+//
+// Vectorised across output pixels, register-blocked over `mr` output channels, weights
+// prepacked once per model ([group][oc block][K][mr], zero-padded), input rows copied into a
+// zero-padded, stride-deinterleaved panel per output row (no im2col of the whole tensor):
+//  * conv2d_fast_rows: any kernel, stride, padding, dilation, groups — output rows of one image;
+//  * conv2d_fast_pointwise: 1x1 stride 1 unpadded convolution (groups 1) over pixel ranges of
+//    the flattened plane (no panel);
+//  * conv2d_fast_depthwise_rows: groups == ic == oc, one channel at a time.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "kernels/common/isa.h"
+#include "kernels/conv/conv2d_reference.h"
+
+namespace irtrack {
+
+struct Conv2dFastArgs {
+  Conv2dShape s;
+  const float* x = nullptr;
+  const float* w = nullptr;  // packed (rows, pointwise) or as given (depthwise)
+  const float* bias = nullptr;
+  Activation act = Activation::kNone;
+  float* y = nullptr;
+  int64_t panel_len = 0;  // floats per panel row (conv2d_fast_panel_len)
+};
+
+struct Conv2dFastTable {
+  const char* isa;
+  int mr;     // output channels per register block (the packing unit)
+  int lanes;  // floats per vector; a pixel block is up to 2 vectors
+  void (*rows)(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float* scratch);
+  void (*pointwise)(const Conv2dFastArgs& a, int64_t n, int64_t pixel_begin, int64_t pixel_end, float* scratch);
+  void (*depthwise_rows)(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float* scratch);
+};
+
+// The table for `isa`, or null when there is none (scalar, and SSE4.2, which has no FMA to
+// match the reference's fma with): those run conv2d_reference.
+const Conv2dFastTable* conv2d_fast_table(Isa isa);
+
+bool conv2d_is_pointwise(const Conv2dShape& s);
+bool conv2d_is_depthwise(const Conv2dShape& s);
+// Shapes the fast kernels take (kernel width <= 16); others run the reference.
+bool conv2d_fast_supported(const Conv2dShape& s);
+
+// [group][oc block][K = icg*kh*kw][mr], oc beyond the group zero-filled.
+std::vector<float> conv2d_pack_weights(const Conv2dShape& s, const float* w, int mr);
+int64_t conv2d_fast_panel_len(const Conv2dShape& s, int lanes);
+// Floats of scratch one thread needs.
+int64_t conv2d_fast_scratch_floats(const Conv2dShape& s, int lanes);
+
+}  // namespace irtrack

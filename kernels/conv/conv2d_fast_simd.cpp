@@ -1,0 +1,244 @@
+// Fast convolution kernels with xsimd, compiled once per ISA (IRTRACK_ARCH); contract and
+// order of operations in conv2d_fast.h.
+#include <xsimd/xsimd.hpp>
+
+#include <algorithm>
+#include <cstring>
+#include <type_traits>
+
+#include "kernels/common/simd_convert.h"
+#include "kernels/conv/conv2d_fast.h"
+#include "kernels/eltwise/exp_poly.h"
+
+namespace irtrack {
+namespace {
+
+using Arch = IRTRACK_ARCH;
+using F = xsimd::batch<float, Arch>;
+constexpr int kW = static_cast<int>(F::size);
+// Output channels per register block: 8 x 2 vectors of accumulators fit AVX-512's 32
+// registers; 4 x 2 fit the 16 of SSE/AVX2 (and NEON, conservatively).
+constexpr int kMr = kW >= 16 ? 8 : 4;
+
+inline F activate(Activation act, const F& v) {
+  switch (act) {
+    case Activation::kNone: return v;
+    case Activation::kSilu: return simd::div_exact<Arch>(v, F(1.0f) + exp_poly(-v));
+    case Activation::kSigmoid: return simd::div_exact<Arch>(F(1.0f), F(1.0f) + exp_poly(-v));
+  }
+  return v;
+}
+
+// Bias (when there is one, as the reference adds it only then), activation, store of `count`
+// pixels (a partial block goes through a stack buffer) for `valid` output channels.
+template <int NV>
+inline void store_block(F (&acc)[kMr][NV], const float* bias, int64_t oc0, int64_t valid, Activation act, float* y,
+                        int64_t plane, int64_t count) {
+  alignas(64) float tmp[2 * 16];
+  for (int64_t m = 0; m < valid; ++m) {
+    float* dst = y + m * plane;
+    for (int j = 0; j < NV; ++j) {
+      F v = acc[m][j];
+      if (bias) v = v + F(bias[oc0 + m]);
+      v = activate(act, v);
+      if (count >= static_cast<int64_t>((j + 1) * kW)) {
+        v.store_unaligned(dst + j * kW);
+      } else {
+        v.store_aligned(tmp);
+        const int64_t left = count - j * kW;
+        for (int64_t i = 0; i < left; ++i) dst[j * kW + i] = tmp[i];
+        break;
+      }
+    }
+  }
+}
+
+// One register block over a panel: K = icg x kh x kw taps in order; rows whose input row is
+// outside the image are skipped (the reference skips them too).
+template <int NV>
+inline void panel_block(const float* w, const float* panel, int64_t icg, int64_t kh, int64_t kw, int64_t phases,
+                        int64_t len, const int64_t* tap_off, const bool* row_ok, int64_t ox0, F (&acc)[kMr][NV]) {
+  for (int m = 0; m < kMr; ++m)
+    for (int j = 0; j < NV; ++j) acc[m][j] = F(0.0f);
+  for (int64_t c = 0; c < icg; ++c)
+    for (int64_t u = 0; u < kh; ++u) {
+      if (!row_ok[u]) {
+        w += kw * kMr;
+        continue;
+      }
+      const float* row = panel + (c * kh + u) * phases * len + ox0;
+      for (int64_t v = 0; v < kw; ++v, w += kMr) {
+        F xv[NV];
+        for (int j = 0; j < NV; ++j) xv[j] = F::load_unaligned(row + tap_off[v] + j * kW);
+        for (int m = 0; m < kMr; ++m) {
+          const F wv(w[m]);
+          for (int j = 0; j < NV; ++j) acc[m][j] = simd::fma_exact<Arch>(wv, xv[j], acc[m][j]);
+        }
+      }
+    }
+}
+
+// The zero-padded, stride-deinterleaved copy of input rows: panel row (c, u, phase p), index j
+// holds input column p + stride * j - pad_left of input row iy(u), or 0 outside the image.
+void build_panel(const Conv2dShape& s, const float* x_img, int64_t c_begin, int64_t channels, int64_t oy,
+                 int64_t len, float* panel) {
+  const int64_t phases = s.stride_w;
+  for (int64_t c = 0; c < channels; ++c)
+    for (int64_t u = 0; u < s.kh; ++u) {
+      const int64_t iy = oy * s.stride_h - s.pad_top + u * s.dil_h;
+      if (iy < 0 || iy >= s.ih) continue;
+      const float* src = x_img + ((c_begin + c) * s.ih + iy) * s.iw;
+      for (int64_t p = 0; p < phases; ++p) {
+        float* dst = panel + ((c * s.kh + u) * phases + p) * len;
+        if (phases == 1) {
+          // Contiguous: zeros, the row, zeros.
+          const int64_t lead = std::min<int64_t>(s.pad_left, len);
+          std::fill(dst, dst + lead, 0.0f);
+          const int64_t n = std::min<int64_t>(s.iw, len - lead);
+          std::memcpy(dst + lead, src, static_cast<size_t>(std::max<int64_t>(n, 0)) * sizeof(float));
+          std::fill(dst + lead + std::max<int64_t>(n, 0), dst + len, 0.0f);
+          continue;
+        }
+        for (int64_t j = 0; j < len; ++j) {
+          const int64_t col = p + phases * j - s.pad_left;
+          dst[j] = (col >= 0 && col < s.iw) ? src[col] : 0.0f;
+        }
+      }
+    }
+}
+
+void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float* panel) {
+  const Conv2dShape& s = a.s;
+  const int64_t icg = s.ic / s.groups, ocg = s.oc / s.groups, k = icg * s.kh * s.kw;
+  const int64_t nb = (ocg + kMr - 1) / kMr, plane = s.oh * s.ow, len = a.panel_len;
+  int64_t tap_off[16];
+  for (int64_t v = 0; v < s.kw; ++v) tap_off[v] = ((v * s.dil_w) % s.stride_w) * len + (v * s.dil_w) / s.stride_w;
+  const float* x_img = a.x + n * s.ic * s.ih * s.iw;
+  for (int64_t oy = row_begin; oy < row_end; ++oy) {
+    bool row_ok[16];
+    for (int64_t u = 0; u < s.kh; ++u) {
+      const int64_t iy = oy * s.stride_h - s.pad_top + u * s.dil_h;
+      row_ok[u] = iy >= 0 && iy < s.ih;
+    }
+    for (int64_t g = 0; g < s.groups; ++g) {
+      build_panel(s, x_img, g * icg, icg, oy, len, panel);
+      for (int64_t b = 0; b < nb; ++b) {
+        const float* w = a.w + (g * nb + b) * k * kMr;
+        const int64_t oc0 = g * ocg + b * kMr, valid = std::min<int64_t>(kMr, ocg - b * kMr);
+        float* y = a.y + (n * s.oc + oc0) * plane + oy * s.ow;
+        for (int64_t ox0 = 0; ox0 < s.ow; ox0 += 2 * kW) {
+          const int64_t count = std::min<int64_t>(2 * kW, s.ow - ox0);
+          if (count > kW) {
+            F acc[kMr][2];
+            panel_block<2>(w, panel, icg, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
+            store_block<2>(acc, a.bias, oc0, valid, a.act, y + ox0, plane, count);
+          } else {
+            F acc[kMr][1];
+            panel_block<1>(w, panel, icg, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
+            store_block<1>(acc, a.bias, oc0, valid, a.act, y + ox0, plane, count);
+          }
+        }
+      }
+    }
+  }
+}
+
+// 1x1: the input plane is the panel; K = ic in order.
+template <int NV>
+inline void pointwise_block(const float* w, const float* x, int64_t stride, int64_t ic, F (&acc)[kMr][NV]) {
+  for (int m = 0; m < kMr; ++m)
+    for (int j = 0; j < NV; ++j) acc[m][j] = F(0.0f);
+  for (int64_t c = 0; c < ic; ++c, w += kMr) {
+    F xv[NV];
+    for (int j = 0; j < NV; ++j) xv[j] = F::load_unaligned(x + c * stride + j * kW);
+    for (int m = 0; m < kMr; ++m) {
+      const F wv(w[m]);
+      for (int j = 0; j < NV; ++j) acc[m][j] = simd::fma_exact<Arch>(wv, xv[j], acc[m][j]);
+    }
+  }
+}
+
+void pointwise(const Conv2dFastArgs& a, int64_t n, int64_t p_begin, int64_t p_end, float* tail) {
+  const Conv2dShape& s = a.s;
+  const int64_t plane = s.oh * s.ow, nb = (s.oc + kMr - 1) / kMr;
+  const float* x_img = a.x + n * s.ic * plane;
+  for (int64_t q = p_begin; q < p_end; q += 2 * kW) {
+    const int64_t count = std::min<int64_t>(2 * kW, p_end - q);
+    const float* src = x_img + q;
+    int64_t stride = plane;
+    if (count < 2 * kW) {
+      // A partial block: its pixels copied, zero-padded, so no load reads past the tensor.
+      for (int64_t c = 0; c < s.ic; ++c) {
+        std::fill(tail + c * 2 * kW, tail + (c + 1) * 2 * kW, 0.0f);
+        std::memcpy(tail + c * 2 * kW, x_img + c * plane + q, static_cast<size_t>(count) * sizeof(float));
+      }
+      src = tail;
+      stride = 2 * kW;
+    }
+    for (int64_t b = 0; b < nb; ++b) {
+      const int64_t oc0 = b * kMr, valid = std::min<int64_t>(kMr, s.oc - oc0);
+      float* y = a.y + (n * s.oc + oc0) * plane + q;
+      if (count > kW) {
+        F acc[kMr][2];
+        pointwise_block<2>(a.w + b * s.ic * kMr, src, stride, s.ic, acc);
+        store_block<2>(acc, a.bias, oc0, valid, a.act, y, plane, count);
+      } else {
+        F acc[kMr][1];
+        pointwise_block<1>(a.w + b * s.ic * kMr, src, stride, s.ic, acc);
+        store_block<1>(acc, a.bias, oc0, valid, a.act, y, plane, count);
+      }
+    }
+  }
+}
+
+// Depthwise: one channel's panel, K = kh x kw taps in order, weights as given [c][kh][kw].
+void depthwise_rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float* panel) {
+  const Conv2dShape& s = a.s;
+  const int64_t plane = s.oh * s.ow, len = a.panel_len, taps = s.kh * s.kw;
+  int64_t tap_off[16];
+  for (int64_t v = 0; v < s.kw; ++v) tap_off[v] = ((v * s.dil_w) % s.stride_w) * len + (v * s.dil_w) / s.stride_w;
+  const float* x_img = a.x + n * s.ic * s.ih * s.iw;
+  alignas(64) float tmp[16];
+  for (int64_t c = 0; c < s.oc; ++c) {
+    const float* w = a.w + c * taps;
+    for (int64_t oy = row_begin; oy < row_end; ++oy) {
+      bool row_ok[16];
+      for (int64_t u = 0; u < s.kh; ++u) {
+        const int64_t iy = oy * s.stride_h - s.pad_top + u * s.dil_h;
+        row_ok[u] = iy >= 0 && iy < s.ih;
+      }
+      build_panel(s, x_img, c, 1, oy, len, panel);
+      float* y = a.y + (n * s.oc + c) * plane + oy * s.ow;
+      for (int64_t ox0 = 0; ox0 < s.ow; ox0 += kW) {
+        F acc(0.0f);
+        for (int64_t u = 0; u < s.kh; ++u) {
+          if (!row_ok[u]) continue;
+          const float* row = panel + u * s.stride_w * len + ox0;
+          for (int64_t v = 0; v < s.kw; ++v)
+            acc = simd::fma_exact<Arch>(F(w[u * s.kw + v]), F::load_unaligned(row + tap_off[v]), acc);
+        }
+        if (a.bias) acc = acc + F(a.bias[c]);
+        acc = activate(a.act, acc);
+        const int64_t count = std::min<int64_t>(kW, s.ow - ox0);
+        if (count == kW) {
+          acc.store_unaligned(y + ox0);
+        } else {
+          acc.store_aligned(tmp);
+          for (int64_t i = 0; i < count; ++i) y[ox0 + i] = tmp[i];
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+const Conv2dFastTable* IRTRACK_ISA_FN(conv2d_fast_isa_table)() {
+  // SSE4.2 has no fused multiply-add (xsimd emulates fma as a multiply and an add, two
+  // roundings), so it could not match the reference's std::fma: that ISA runs the reference.
+  if constexpr (std::is_same<Arch, xsimd::sse4_2>::value) return nullptr;
+  static const Conv2dFastTable table{IRTRACK_ISA_NAME, kMr, kW, &rows, &pointwise, &depthwise_rows};
+  return &table;
+}
+
+}  // namespace irtrack

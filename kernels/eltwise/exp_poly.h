@@ -1,0 +1,81 @@
+// e^x in float32, written once for the scalar reference and for every SIMD variant, so both
+// give the same bits (DESIGN.md: "write exp/sigmoid once as a polynomial used by both").
+//
+// Cephes' expf scheme, every step an exactly specified IEEE operation: x clamped to
+// [-87.3, 88.3]; n = round-to-nearest(x * log2 e) by the 1.5 * 2^23 trick; r = x - n ln2 in two
+// fma steps (ln2 split hi/lo); e^r by a degree-7 minimax polynomial (Horner with fma); times
+// 2^n built from its exponent bits. Above 88.72 the result is +inf (as expf); NaN propagates.
+// Accuracy: within 2 ULP of the true value on the clamped range (tested against float64 exp).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+namespace irtrack {
+namespace exp_poly_detail {
+constexpr float kLo = -87.3f, kHi = 88.3f, kInfAbove = 88.72f;
+constexpr float kLog2e = 1.44269504088896341f;
+constexpr float kMagic = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer
+constexpr float kLn2Hi = 0.693359375f, kLn2Lo = -2.12194440e-4f;
+constexpr float kP0 = 1.9875691500e-4f, kP1 = 1.3981999507e-3f, kP2 = 8.3334519073e-3f, kP3 = 4.1665795894e-2f,
+                kP4 = 1.6666665459e-1f, kP5 = 5.0000001201e-1f;
+}  // namespace exp_poly_detail
+
+inline float exp_poly(float x) {
+  using namespace exp_poly_detail;
+  const float xc = std::fmin(std::fmax(x, kLo), kHi);
+  const float n = (xc * kLog2e + kMagic) - kMagic;
+  float r = std::fma(n, -kLn2Hi, xc);
+  r = std::fma(n, -kLn2Lo, r);
+  const float r2 = r * r;
+  float p = kP0;
+  p = std::fma(p, r, kP1);
+  p = std::fma(p, r, kP2);
+  p = std::fma(p, r, kP3);
+  p = std::fma(p, r, kP4);
+  p = std::fma(p, r, kP5);
+  const float y = std::fma(p, r2, r) + 1.0f;
+  const int32_t bits = (static_cast<int32_t>(n) + 127) << 23;
+  float scale;
+  std::memcpy(&scale, &bits, 4);
+  float out = y * scale;
+  if (x > kInfAbove) out = std::numeric_limits<float>::infinity();
+  if (x != x) out = x;
+  return out;
+}
+
+}  // namespace irtrack
+
+// The same steps on an xsimd batch (include <xsimd/xsimd.hpp> before this in SIMD files).
+#ifdef XSIMD_HPP
+#include "kernels/common/simd_convert.h"
+
+namespace irtrack {
+
+template <class A>
+xsimd::batch<float, A> exp_poly(const xsimd::batch<float, A>& x) {
+  using namespace exp_poly_detail;
+  using F = xsimd::batch<float, A>;
+  using I = xsimd::batch<int32_t, A>;
+  const F xc = xsimd::min(xsimd::max(x, F(kLo)), F(kHi));
+  const F n = (xc * F(kLog2e) + F(kMagic)) - F(kMagic);
+  F r = simd::fma_exact<A>(n, F(-kLn2Hi), xc);
+  r = simd::fma_exact<A>(n, F(-kLn2Lo), r);
+  const F r2 = r * r;
+  F p(kP0);
+  p = simd::fma_exact<A>(p, r, F(kP1));
+  p = simd::fma_exact<A>(p, r, F(kP2));
+  p = simd::fma_exact<A>(p, r, F(kP3));
+  p = simd::fma_exact<A>(p, r, F(kP4));
+  p = simd::fma_exact<A>(p, r, F(kP5));
+  const F y = simd::fma_exact<A>(p, r2, r) + F(1.0f);
+  const I bits = (xsimd::batch_cast<int32_t>(n) + I(127)) << 23;
+  F out = y * xsimd::bitwise_cast<F>(bits);
+  out = xsimd::select(x > F(kInfAbove), F(std::numeric_limits<float>::infinity()), out);
+  return xsimd::select(x != x, x, out);
+}
+
+}  // namespace irtrack
+#endif

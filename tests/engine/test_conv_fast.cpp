@@ -1,0 +1,136 @@
+// The fast convolution kernels against conv2d_reference, bit for bit, on every ISA this
+// machine runs, over the shape policy of DESIGN.md: widths around the vector width (1, N-1,
+// N, N+1, 2N+1, 3N+2), odd heights, channel counts that are not multiples of the register
+// block, strides 1/2/4/8, padding (asymmetric too), dilation, groups and depthwise, every
+// fused activation, misaligned pointers, guard values after the output, and work ranges
+// split as threads split them.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "kernels/common/isa.h"
+#include "kernels/conv/conv2d_fast.h"
+
+namespace irtrack {
+namespace {
+
+constexpr float kGuard = 12345.0f;
+
+std::vector<float> random_vec(size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> d(-1.0f, 1.0f);
+  std::vector<float> v(n);
+  for (float& x : v) x = d(rng);
+  return v;
+}
+
+struct Case {
+  int64_t ic, ih, iw, oc, kh, kw, stride, pad_t, pad_l, pad_b, pad_r, dil, groups;
+};
+
+Conv2dShape shape_of(const Case& c, int64_t n) {
+  Conv2dShape s;
+  s.n = n; s.ic = c.ic; s.ih = c.ih; s.iw = c.iw; s.oc = c.oc; s.kh = c.kh; s.kw = c.kw;
+  s.stride_h = s.stride_w = c.stride; s.pad_top = c.pad_t; s.pad_left = c.pad_l; s.dil_h = s.dil_w = c.dil;
+  s.groups = c.groups;
+  s.oh = conv_out_size(c.ih, c.kh, c.stride, c.pad_t, c.pad_b, c.dil);
+  s.ow = conv_out_size(c.iw, c.kw, c.stride, c.pad_l, c.pad_r, c.dil);
+  return s;
+}
+
+void check(const Case& c, const Conv2dFastTable& t, Activation act, bool with_bias, uint32_t seed) {
+  const Conv2dShape s = shape_of(c, 2);
+  ASSERT_GT(s.oh, 0);
+  ASSERT_GT(s.ow, 0);
+  const int64_t icg = s.ic / s.groups;
+  // +1: every buffer starts one float past an aligned allocation.
+  std::vector<float> xbuf(static_cast<size_t>(s.n * s.ic * s.ih * s.iw) + 1);
+  const auto xv = random_vec(xbuf.size() - 1, seed);
+  std::copy(xv.begin(), xv.end(), xbuf.begin() + 1);
+  const auto w = random_vec(static_cast<size_t>(s.oc * icg * s.kh * s.kw), seed + 1);
+  const auto b = random_vec(static_cast<size_t>(s.oc), seed + 2);
+  const size_t out_n = static_cast<size_t>(s.n * s.oc * s.oh * s.ow);
+  std::vector<float> want(out_n), got(out_n + 1 + 64, kGuard);
+  conv2d_reference(s, xbuf.data() + 1, w.data(), with_bias ? b.data() : nullptr, act, want.data(), 0, s.n * s.oc);
+  Conv2dFastArgs a;
+  a.s = s;
+  a.x = xbuf.data() + 1;
+  a.bias = with_bias ? b.data() : nullptr;
+  a.act = act;
+  a.y = got.data() + 1;
+  a.panel_len = conv2d_fast_panel_len(s, t.lanes);
+  std::vector<float> packed;
+  if (conv2d_is_depthwise(s)) {
+    a.w = w.data();
+  } else {
+    packed = conv2d_pack_weights(s, w.data(), t.mr);
+    a.w = packed.data();
+  }
+  std::vector<float> scratch(static_cast<size_t>(conv2d_fast_scratch_floats(s, t.lanes)), kGuard);
+  for (int64_t n = 0; n < s.n; ++n) {
+    if (conv2d_is_pointwise(s)) {
+      const int64_t plane = s.oh * s.ow, cut = plane / 3;  // an uneven split, as threads do
+      t.pointwise(a, n, 0, cut, scratch.data());
+      t.pointwise(a, n, cut, plane, scratch.data());
+    } else {
+      const int64_t cut = s.oh / 2;
+      auto fn = conv2d_is_depthwise(s) ? t.depthwise_rows : t.rows;
+      fn(a, n, 0, cut, scratch.data());
+      fn(a, n, cut, s.oh, scratch.data());
+    }
+  }
+  for (size_t i = 0; i < out_n; ++i) {
+    uint32_t gw, ww;
+    std::memcpy(&gw, &got[i + 1], 4);
+    std::memcpy(&ww, &want[i], 4);
+    ASSERT_EQ(gw, ww) << t.isa << " element " << i << ": " << got[i + 1] << " vs " << want[i];
+  }
+  EXPECT_EQ(got[0], kGuard);
+  for (size_t i = out_n + 1; i < got.size(); ++i) ASSERT_EQ(got[i], kGuard) << "guard " << i - out_n - 1;
+}
+
+std::vector<Case> policy(int lanes) {
+  std::vector<Case> cases;
+  const int64_t n = lanes;
+  for (int64_t w : {int64_t(1), n - 1, n, n + 1, 2 * n + 1, 3 * n + 2}) {
+    if (w < 1) continue;
+    cases.push_back({5, 3, w, 11, 3, 3, 1, 1, 1, 1, 1, 1, 1});   // 3x3 same, oc not a block multiple
+    cases.push_back({3, 5, w, 9, 1, 1, 1, 0, 0, 0, 0, 1, 1});    // 1x1 (pointwise path)
+    cases.push_back({7, 7, w, 7, 3, 3, 1, 1, 1, 1, 1, 1, 7});    // depthwise
+    cases.push_back({6, 7, w + 4, 6, 3, 3, 2, 1, 1, 1, 1, 1, 6});  // depthwise stride 2
+    cases.push_back({4, 9, w + 4, 6, 3, 3, 2, 1, 1, 1, 1, 1, 1});  // stride 2
+  }
+  cases.push_back({4, 16, 2 * n + 8, 5, 2, 2, 2, 0, 0, 0, 0, 1, 1});  // AFPN 2x2 stride 2
+  cases.push_back({3, 16, 4 * n, 5, 4, 4, 4, 0, 0, 0, 0, 1, 1});      // 4x4 stride 4
+  cases.push_back({2, 16, 8 * n, 3, 8, 8, 8, 0, 0, 0, 0, 1, 1});      // 8x8 stride 8
+  cases.push_back({4, 9, 2 * n + 3, 6, 3, 3, 1, 0, 2, 1, 0, 1, 2});   // groups 2, asymmetric pads
+  cases.push_back({3, 11, 2 * n + 5, 4, 3, 3, 1, 2, 2, 2, 2, 2, 1});  // dilation 2
+  cases.push_back({2, 6, n + 3, 3, 3, 5, 1, 1, 2, 1, 2, 1, 1});       // rectangular kernel
+  cases.push_back({3, 6, n + 3, 4, 1, 1, 2, 0, 0, 0, 0, 1, 1});       // 1x1 stride 2 (not pointwise)
+  cases.push_back({3, 5, n + 2, 4, 1, 1, 1, 1, 1, 1, 1, 1, 1});       // 1x1 padded (not pointwise)
+  return cases;
+}
+
+TEST(Conv2dFast, BitIdenticalToTheReferenceOnEveryIsa) {
+  int tested = 0;
+  for (Isa isa : available_isas()) {
+    const Conv2dFastTable* t = conv2d_fast_table(isa);
+    if (!t || isa == Isa::kScalar) continue;
+    ++tested;
+    uint32_t seed = 1;
+    for (const Case& c : policy(t->lanes))
+      for (Activation act : {Activation::kNone, Activation::kSilu, Activation::kSigmoid}) {
+        SCOPED_TRACE(::testing::Message() << isa_name(isa) << " ic=" << c.ic << " iw=" << c.iw << " k=" << c.kh << "x"
+                                          << c.kw << " s=" << c.stride << " g=" << c.groups);
+        check(c, *t, act, seed % 2 == 0, seed);
+        ++seed;
+        if (HasFatalFailure()) return;
+      }
+  }
+  EXPECT_GT(tested, 0) << "no SIMD ISA available";
+}
+
+}  // namespace
+}  // namespace irtrack
