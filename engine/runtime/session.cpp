@@ -1,6 +1,7 @@
 // Session (see session.h).
 #include "engine/runtime/session.h"
 
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 
@@ -158,6 +159,7 @@ Status Session::prepare() {
     }
     steps_.push_back(std::move(s));
   }
+  node_ms_.assign(steps_.size(), 0.0);
   return Status::Ok();
 }
 
@@ -191,8 +193,10 @@ Status Session::set_input(size_t i, DType dtype, const std::vector<int64_t>& sha
 Status Session::run() {
   for (size_t k = 0; k < steps_.size(); ++k) {
     Step& s = steps_[k];
+    const auto t0 = profiling_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
     Status st = s.kernel->run(s.in.data(), s.in.size(), s.out.data(), s.out.size(), pool_.get());
     if (!st.ok()) return st;
+    if (profiling_) node_ms_[k] += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
   return Status::Ok();
 }

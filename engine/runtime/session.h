@@ -65,6 +65,11 @@ class Session {
   // the input and both shapes).
   Status set_input(size_t i, DType dtype, const std::vector<int64_t>& shape, const void* data);
   Status run();
+  // With profiling on, run() also records each node's wall time (node_ms()[i] for
+  // graph().nodes[i], accumulated over runs until reset_profile()).
+  void set_profiling(bool on) { profiling_ = on; }
+  const std::vector<double>& node_ms() const { return node_ms_; }
+  void reset_profile() { node_ms_.assign(node_ms_.size(), 0.0); }
 
   // Any tensor's bytes after run(): constants always, activations only with
   // keep_intermediates (otherwise null, as their bytes are shared).
@@ -90,6 +95,8 @@ class Session {
     std::vector<TensorRef> in, out;
   };
   std::vector<Step> steps_;
+  bool profiling_ = false;
+  std::vector<double> node_ms_;
 };
 
 }  // namespace irtrack

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "engine/formats/npy.h"
@@ -64,17 +66,18 @@ int cmd_infer(int argc, char** argv) {
   ArgSpec spec;
   spec.value_flags = {"--input", "--output-dir", "--threads", "--kernels", "--dump-all", "--repeat"};
   spec.repeated_flags = {"--input"};
-  spec.switches = {"--help"};
+  spec.switches = {"--help", "--profile"};
   Args args;
   Status st = parse_args(argc, argv, 2, spec, &args);
   const bool help = args.switches.count("--help") > 0;
   if (help || (st.ok() && (args.positional.size() != 1 || !args.has("--input")))) {
     std::fprintf(help ? stdout : stderr,
                  "usage: irtrack infer MODEL.irm --input X.npy [--input Y.npy ...] [--output-dir DIR]\n"
-                 "                     [--threads N] [--kernels reference|fast] [--dump-all DIR] [--repeat N]\n"
+                 "                     [--threads N] [--kernels reference|fast] [--dump-all DIR] [--repeat N] [--profile]\n"
                  "  inputs in graph-input order; writes DIR/<output name>.npy for each graph output;\n"
                  "  --dump-all writes every tensor the run computes under its ONNX name;\n"
                  "  --repeat N runs N more times after the first and prints min / median ms of run()\n"
+                 "  --profile prints the time per op type over the repeats (or the one run)\n"
                  "  --kernels fast: SIMD kernels where they exist (convolution, on ISAs with FMA), bit-identical\n"
                  "  to the reference; every other op runs its reference kernel\n");
     return help ? 0 : 2;
@@ -117,11 +120,14 @@ int cmd_infer(int argc, char** argv) {
     st = s.set_input(i, d, a.shape, a.data.data());
     if (!st.ok()) return fail(st.prefix(inputs[i]));
   }
+  const bool profile = args.switches.count("--profile") > 0;
+  s.set_profiling(profile);
   const auto t0 = std::chrono::steady_clock::now();
   st = s.run();
   const double first_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!st.ok()) return fail(st);
   std::vector<double> times;
+  if (repeat > 0) s.reset_profile();  // profile the timed repeats, not the first run
   for (long long r = 0; r < repeat; ++r) {
     const auto a = std::chrono::steady_clock::now();
     st = s.run();
@@ -157,6 +163,24 @@ int cmd_infer(int argc, char** argv) {
   }
   std::printf("first run %.2f ms (%d thread%s, %s kernels, arena %zu bytes)\n", first_ms, o.threads,
               o.threads == 1 ? "" : "s", kernels.c_str(), s.arena_bytes());
+  if (profile) {
+    std::map<std::string, std::pair<double, int>> by_op;
+    double total = 0;
+    for (size_t k = 0; k < s.graph().nodes.size(); ++k) {
+      auto& e = by_op[s.graph().nodes[k].op];
+      e.first += s.node_ms()[k];
+      e.second += 1;
+      total += s.node_ms()[k];
+    }
+    const double runs = repeat > 0 ? static_cast<double>(repeat) : 1.0;
+    std::vector<std::pair<double, std::string>> rows;
+    for (const auto& kv : by_op) rows.emplace_back(kv.second.first, kv.first);
+    std::sort(rows.rbegin(), rows.rend());
+    std::printf("profile (ms per run, by op type):\n");
+    for (const auto& r : rows)
+      std::printf("  %-20s %9.3f ms  %5.1f %%  (%d nodes)\n", r.second.c_str(), r.first / runs, 100.0 * r.first / total,
+                  by_op[r.second].second);
+  }
   if (!times.empty()) {
     std::sort(times.begin(), times.end());
     std::printf("run() over %zu repeats: min %.3f ms, median %.3f ms\n", times.size(), times.front(),
