@@ -23,12 +23,14 @@ add_library(irtrack_kernels STATIC
   pool/maxpool_reference.cpp
   resize/resize_reference.cpp
   softmax/softmax_reference.cpp
+  softmax/softmax_fast.cpp
   gemm/matmul_reference.cpp
 )
 irtrack_add_isa_variants(irtrack_kernels boxes/score_scan_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels framediff/dynamics_rows_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels flow/farneback_rows_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels conv/conv2d_fast_simd.cpp)
+irtrack_add_isa_variants(irtrack_kernels softmax/softmax_fast_simd.cpp)
 target_include_directories(irtrack_kernels PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(irtrack_kernels PUBLIC ${IRTRACK_ISA_DEFINITIONS})
 find_package(Threads REQUIRED)

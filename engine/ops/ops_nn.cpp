@@ -10,6 +10,7 @@
 #include "kernels/gemm/matmul_reference.h"
 #include "kernels/pool/maxpool_reference.h"
 #include "kernels/resize/resize_reference.h"
+#include "kernels/softmax/softmax_fast.h"
 #include "kernels/softmax/softmax_reference.h"
 
 namespace irtrack {
@@ -200,30 +201,43 @@ Status infer_softmax(const Graph& g, const Node& n, std::vector<TensorType>* out
   return Status::Ok();
 }
 
+// fast: the SIMD table (bit-identical), or null for the reference.
 class SoftmaxKernel : public OpKernel {
  public:
-  explicit SoftmaxKernel(int64_t axis) : axis_(axis) {}
+  SoftmaxKernel(int64_t axis, const SoftmaxFastTable* fast) : axis_(axis), fast_(fast) {}
   Status run(const TensorRef* in, size_t, const TensorRef* out, size_t, ThreadPool* pool) override {
     const NdShape& s = in[0].shape;
     int64_t outer = 1, inner = 1;
     for (int j = 0; j < axis_; ++j) outer *= s.d[j];
     for (int j = static_cast<int>(axis_) + 1; j < s.rank; ++j) inner *= s.d[j];
     const int64_t len = s.d[axis_];
+    const float* x = in[0].as<const float>();
+    float* y = out[0].as<float>();
+    if (fast_) {
+      parallel_rows(pool, softmax_fast_items(outer, inner, fast_->lanes), s.count() * 4, [&](size_t b, size_t e, int) {
+        fast_->softmax(x, y, outer, len, inner, static_cast<int64_t>(b), static_cast<int64_t>(e));
+      });
+      return Status::Ok();
+    }
     parallel_rows(pool, outer * inner, s.count() * 4, [&](size_t b, size_t e, int) {
-      softmax_reference(in[0].as<const float>(), out[0].as<float>(), outer, len, inner, static_cast<int64_t>(b),
-                        static_cast<int64_t>(e));
+      softmax_reference(x, y, outer, len, inner, static_cast<int64_t>(b), static_cast<int64_t>(e));
     });
     return Status::Ok();
   }
 
  private:
   int64_t axis_;
+  const SoftmaxFastTable* fast_;
 };
 
-Status create_softmax(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
+const SoftmaxFastTable* fast_table(const KernelOptions& k) {
+  return k.set == KernelSet::kFast ? softmax_fast_table(active_isa()) : nullptr;
+}
+
+Status create_softmax(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out) {
   int64_t axis;
   IRTRACK_RETURN_IF_ERROR(softmax_axis(g, n, &axis));
-  out->reset(new SoftmaxKernel(axis));
+  out->reset(new SoftmaxKernel(axis, fast_table(k)));
   return Status::Ok();
 }
 
@@ -272,7 +286,7 @@ Status infer_matmul(const Graph& g, const Node& n, std::vector<TensorType>* outs
 
 class MatMulKernel : public OpKernel {
  public:
-  explicit MatMulKernel(MatMulShape s) : s_(std::move(s)) {}
+  MatMulKernel(MatMulShape s, const SoftmaxFastTable* fast) : s_(std::move(s)), fast_(fast) {}
   Status run(const TensorRef* in, size_t, const TensorRef* out, size_t, ThreadPool* pool) override {
     NdShape bt, ab, bb;
     bt.rank = static_cast<int>(s_.batch.size());
@@ -299,7 +313,8 @@ class MatMulKernel : public OpKernel {
           ob += idx * sb[j];
         }
         // Batch strides count batch elements; each is an m*k (a) or k*n (b) matrix.
-        matmul_reference(A + oa * m * k, B + ob * k * nn, C + bi * m * nn, m, k, nn, row, row + 1);
+        if (fast_) fast_->matmul(A + oa * m * k, B + ob * k * nn, C + bi * m * nn, m, k, nn, row, row + 1);
+        else matmul_reference(A + oa * m * k, B + ob * k * nn, C + bi * m * nn, m, k, nn, row, row + 1);
       }
     });
     return Status::Ok();
@@ -307,12 +322,13 @@ class MatMulKernel : public OpKernel {
 
  private:
   MatMulShape s_;
+  const SoftmaxFastTable* fast_;
 };
 
-Status create_matmul(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
+Status create_matmul(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out) {
   MatMulShape s;
   IRTRACK_RETURN_IF_ERROR(matmul_shape(g, n, &s));
-  out->reset(new MatMulKernel(std::move(s)));
+  out->reset(new MatMulKernel(std::move(s), fast_table(k)));
   return Status::Ok();
 }
 

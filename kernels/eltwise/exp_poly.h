@@ -74,7 +74,7 @@ xsimd::batch<float, A> exp_poly(const xsimd::batch<float, A>& x) {
   const I bits = (xsimd::batch_cast<int32_t>(n) + I(127)) << 23;
   F out = y * xsimd::bitwise_cast<F>(bits);
   out = xsimd::select(x > F(kInfAbove), F(std::numeric_limits<float>::infinity()), out);
-  return xsimd::select(x != x, x, out);
+  return xsimd::select(xsimd::isnan(x), x, out);  // not x != x: xsimd compares NEQ ordered
 }
 
 }  // namespace irtrack

@@ -2,12 +2,15 @@
 // whole-tensor loops) and hand-worked values.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
 
 #include "kernels/conv/conv2d_reference.h"
+#include "kernels/eltwise/exp_poly.h"
 #include "kernels/eltwise/binary_reference.h"
 #include "kernels/gemm/matmul_reference.h"
 #include "kernels/pool/maxpool_reference.h"
@@ -209,6 +212,32 @@ TEST(StridedCopy, TransposeAndReverse) {
   const int64_t back[1] = {-1};
   strided_copy(4, r, reinterpret_cast<const uint8_t*>(x.data() + 5), back, reinterpret_cast<uint8_t*>(y.data()));
   EXPECT_EQ(y, (std::vector<int32_t>{5, 4, 3, 2, 1, 0}));
+}
+
+}  // namespace
+}  // namespace irtrack
+
+namespace irtrack {
+namespace {
+
+TEST(ExpPoly, WithinTwoUlpOfTheTrueValueAndSpecialValues) {
+  int worst = 0;
+  for (float x = -87.0f; x <= 88.0f; x += 0.00731f) {
+    const float got = exp_poly(x);
+    const float want = static_cast<float>(std::exp(static_cast<double>(x)));
+    int32_t a, b;
+    std::memcpy(&a, &got, 4);
+    std::memcpy(&b, &want, 4);
+    worst = std::max(worst, std::abs(a - b));
+  }
+  EXPECT_LE(worst, 2);
+  EXPECT_EQ(exp_poly(0.0f), 1.0f);
+  EXPECT_TRUE(std::isnan(exp_poly(std::numeric_limits<float>::quiet_NaN())));
+  EXPECT_EQ(exp_poly(100.0f), std::numeric_limits<float>::infinity());
+  EXPECT_EQ(exp_poly(std::numeric_limits<float>::infinity()), std::numeric_limits<float>::infinity());
+  const float tiny = exp_poly(-1000.0f);
+  EXPECT_GE(tiny, 0.0f);
+  EXPECT_LT(tiny, 1e-37f);
 }
 
 }  // namespace
