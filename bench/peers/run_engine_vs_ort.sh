@@ -9,7 +9,6 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 runs="${1:-5}"
 kernels="${IRTRACK_KERNELS:-fast}"  # IRTRACK_KERNELS=reference times the scalar reference kernels
-kernels="${IRTRACK_KERNELS:-fast}"  # IRTRACK_KERNELS=reference times the scalar reference kernels
 [ -d bench/peers/node_modules/onnxruntime-node ] ||
   (cd bench/peers && npm install --ignore-scripts --no-audit --no-fund >/dev/null)
 printf '%-22s %7s %14s %14s %8s\n' model threads "irtrack_ms" ort_ms ort/irtrack
