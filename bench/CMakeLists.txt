@@ -20,3 +20,8 @@ add_executable(bench_engine bench_engine.cpp)
 target_link_libraries(bench_engine PRIVATE irtrack_engine benchmark::benchmark)
 target_compile_definitions(bench_engine PRIVATE IRTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(bench_engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_kernels bench_kernels.cpp)
+irtrack_add_isa_variants(bench_kernels fma_peak_simd.cpp)
+target_link_libraries(bench_kernels PRIVATE irtrack_kernels benchmark::benchmark)
+set_target_properties(bench_kernels PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
