@@ -1,9 +1,9 @@
 // End-to-end engine latency: every model file in bench/models/ (bench/make_bench_models.sh
 // makes the three n-scale AFPN-P2345-C3k2 configs at 640x512) at 1 and 2 threads, with
-// counters for ms per run, GFLOP/s and arena bytes. The ONNX Runtime peer on the same ONNX
+// the time per run (ms) and counters for GFLOP/s and arena bytes. The ONNX Runtime peer on the same ONNX
 // files: bench/peers/run_engine_vs_ort.sh (one run, prints the ratios).
-//   IRTRACK_BENCH_MODELS=DIR overrides the folder; --kernels is not a flag here: reference
-//   kernels are what the engine has until the SIMD issue (IRTRACK_BENCH_KERNELS=fast later).
+//   IRTRACK_BENCH_MODELS=DIR overrides the folder; IRTRACK_BENCH_KERNELS=reference times the
+//   scalar reference kernels instead of the fast ones.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -25,7 +25,7 @@ void BM_Model(benchmark::State& state, const std::string& path, int threads) {
   SessionOptions o;
   o.threads = threads;
   const char* k = std::getenv("IRTRACK_BENCH_KERNELS");
-  o.kernels = k && std::string(k) == "fast" ? KernelSet::kFast : KernelSet::kReference;
+  o.kernels = k && std::string(k) == "reference" ? KernelSet::kReference : KernelSet::kFast;
   Status st = s.load(path, o);
   if (!st.ok()) {
     state.SkipWithError(st.message().c_str());
@@ -48,7 +48,6 @@ void BM_Model(benchmark::State& state, const std::string& path, int threads) {
   }
   const double flops = static_cast<double>(s.flops());
   state.counters["GFLOP/s"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["ms"] = benchmark::Counter(1e-3, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["GFLOP"] = flops * 1e-9;
   state.counters["arena_MB"] = static_cast<double>(s.arena_bytes()) / (1 << 20);
 }

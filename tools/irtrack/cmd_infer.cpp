@@ -180,6 +180,23 @@ int cmd_infer(int argc, char** argv) {
     for (const auto& r : rows)
       std::printf("  %-20s %9.3f ms  %5.1f %%  (%d nodes)\n", r.second.c_str(), r.first / runs, 100.0 * r.first / total,
                   by_op[r.second].second);
+    // The slowest nodes, with the shapes that make them slow.
+    std::vector<size_t> order(s.graph().nodes.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return s.node_ms()[a] > s.node_ms()[b]; });
+    std::printf("slowest nodes (ms per run):\n");
+    for (size_t r = 0; r < std::min<size_t>(12, order.size()); ++r) {
+      const Node& n = s.graph().nodes[order[r]];
+      std::string shapes;
+      for (int32_t id : n.inputs) {
+        if (id < 0) continue;
+        const TensorInfo& t = s.graph().tensors[static_cast<size_t>(id)];
+        shapes += " [";
+        for (size_t d = 0; d < t.shape.size(); ++d) shapes += (d ? "," : "") + std::to_string(t.shape[d]);
+        shapes += "]";
+      }
+      std::printf("  %8.3f  %-10s %s%s\n", s.node_ms()[order[r]] / runs, n.op.c_str(), n.name.c_str(), shapes.c_str());
+    }
   }
   if (!times.empty()) {
     std::sort(times.begin(), times.end());
