@@ -21,6 +21,7 @@ add_library(irtrack_kernels STATIC
   conv/conv2d_reference.cpp
   conv/conv2d_fast.cpp
   pool/maxpool_reference.cpp
+  pool/maxpool_fast.cpp
   resize/resize_reference.cpp
   softmax/softmax_reference.cpp
   softmax/softmax_fast.cpp
@@ -31,6 +32,7 @@ irtrack_add_isa_variants(irtrack_kernels framediff/dynamics_rows_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels flow/farneback_rows_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels conv/conv2d_fast_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels softmax/softmax_fast_simd.cpp)
+irtrack_add_isa_variants(irtrack_kernels pool/maxpool_fast_simd.cpp)
 target_include_directories(irtrack_kernels PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(irtrack_kernels PUBLIC ${IRTRACK_ISA_DEFINITIONS})
 find_package(Threads REQUIRED)

@@ -47,7 +47,8 @@ irtrack_test(test_engine
   engine/test_memory_plan.cpp
   engine/test_session.cpp
   engine/test_conv_fast.cpp
-  engine/test_softmax_fast.cpp)
+  engine/test_softmax_fast.cpp
+  engine/test_maxpool_fast.cpp)
 irtrack_test(test_framediff
   framediff/test_dynamics_rows.cpp
   framediff/test_frame_dynamics.cpp

@@ -8,6 +8,7 @@
 #include "engine/ops/op_support.h"
 #include "engine/ops/window_geometry.h"
 #include "kernels/gemm/matmul_reference.h"
+#include "kernels/pool/maxpool_fast.h"
 #include "kernels/pool/maxpool_reference.h"
 #include "kernels/resize/resize_reference.h"
 #include "kernels/softmax/softmax_fast.h"
@@ -52,24 +53,28 @@ Status infer_maxpool(const Graph& g, const Node& n, std::vector<TensorType>* out
   return Status::Ok();
 }
 
+// fast: the SIMD table (bit-identical; stride 1 along x), or null for the reference.
 class MaxPoolKernel : public OpKernel {
  public:
-  explicit MaxPoolKernel(const Pool2dShape& s) : s_(s) {}
+  MaxPoolKernel(const Pool2dShape& s, const MaxPoolFastTable* fast) : s_(s), fast_(fast) {}
   Status run(const TensorRef* in, size_t, const TensorRef* out, size_t, ThreadPool* pool) override {
     parallel_rows(pool, s_.n * s_.c, s_.n * s_.c * s_.oh * s_.ow * s_.kh * s_.kw, [&](size_t b, size_t e, int) {
-      maxpool2d_reference(s_, in[0].as<const float>(), out[0].as<float>(), static_cast<int64_t>(b), static_cast<int64_t>(e));
+      if (fast_) fast_->maxpool(s_, in[0].as<const float>(), out[0].as<float>(), static_cast<int64_t>(b), static_cast<int64_t>(e));
+      else maxpool2d_reference(s_, in[0].as<const float>(), out[0].as<float>(), static_cast<int64_t>(b), static_cast<int64_t>(e));
     });
     return Status::Ok();
   }
 
  private:
   Pool2dShape s_;
+  const MaxPoolFastTable* fast_;
 };
 
-Status create_maxpool(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
+Status create_maxpool(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out) {
   Pool2dShape s;
   IRTRACK_RETURN_IF_ERROR(pool_params(g, n, &s));
-  out->reset(new MaxPoolKernel(s));
+  const MaxPoolFastTable* fast = k.set == KernelSet::kFast && s.stride_w == 1 ? maxpool_fast_table(active_isa()) : nullptr;
+  out->reset(new MaxPoolKernel(s, fast));
   return Status::Ok();
 }
 

@@ -19,9 +19,21 @@ T apply(BinaryOp op, T x, T y) {
   return T(0);
 }
 
+// The common stride patterns get their own loops (contiguous, or one operand broadcast) so
+// the compiler can vectorise them; each element is still the one IEEE operation.
 template <class T, BinaryOp kOp>
 void row_loop(int64_t n, const T* a, int64_t sa, const T* b, int64_t sb, T* o) {
-  for (int64_t i = 0; i < n; ++i) o[i] = apply(kOp, a[i * sa], b[i * sb]);
+  if (sa == 1 && sb == 1) {
+    for (int64_t i = 0; i < n; ++i) o[i] = apply(kOp, a[i], b[i]);
+  } else if (sa == 1 && sb == 0) {
+    const T y = b[0];
+    for (int64_t i = 0; i < n; ++i) o[i] = apply(kOp, a[i], y);
+  } else if (sa == 0 && sb == 1) {
+    const T x = a[0];
+    for (int64_t i = 0; i < n; ++i) o[i] = apply(kOp, x, b[i]);
+  } else {
+    for (int64_t i = 0; i < n; ++i) o[i] = apply(kOp, a[i * sa], b[i * sb]);
+  }
 }
 
 }  // namespace

@@ -1,0 +1,52 @@
+// Fast max pooling against maxpool2d_reference, bit for bit (NaN payloads included), on every
+// ISA this machine runs: SPPF's 5x5 / pad 2, 3x3, 2x2 without padding, dilation 2, widths
+// around the vector width, NaN and -inf inputs, uneven plane splits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "kernels/common/isa.h"
+#include "kernels/pool/maxpool_fast.h"
+
+namespace irtrack {
+namespace {
+
+TEST(MaxPoolFast, BitIdenticalToTheReference) {
+  int tested = 0;
+  for (Isa isa : available_isas()) {
+    const MaxPoolFastTable* t = maxpool_fast_table(isa);
+    if (!t) continue;
+    ++tested;
+    for (int64_t iw : {1, 3, 7, 8, 9, 16, 17, 20, 35})
+      for (int k : {5, 3, 2}) {
+        const int64_t pad = k == 2 ? 0 : k / 2, dil = (iw % 2 == 1 && k == 3) ? 2 : 1;
+        Pool2dShape s{2, 3, 6, iw, 0, 0, k, k, 1, 1, pad, pad, dil, dil};
+        s.oh = s.ih + 2 * pad - dil * (k - 1);
+        s.ow = s.iw + 2 * pad - dil * (k - 1);
+        if (s.oh < 1 || s.ow < 1) continue;
+        SCOPED_TRACE(::testing::Message() << t->isa << " iw=" << iw << " k=" << k << " dil=" << dil);
+        const size_t n_in = static_cast<size_t>(s.n * s.c * s.ih * s.iw), n_out = static_cast<size_t>(s.n * s.c * s.oh * s.ow);
+        std::mt19937 rng(static_cast<uint32_t>(iw * 10 + k));
+        std::uniform_real_distribution<float> u(-5.0f, 5.0f);
+        std::vector<float> x(n_in);
+        for (float& v : x) v = u(rng);
+        x[n_in / 3] = std::numeric_limits<float>::quiet_NaN();
+        x[n_in / 2] = -std::numeric_limits<float>::infinity();
+        uint32_t payload = 0x7fc01234u;  // a second NaN with another payload: the first met must win
+        std::memcpy(&x[n_in / 3 + 1], &payload, 4);
+        std::vector<float> want(n_out), got(n_out);
+        maxpool2d_reference(s, x.data(), want.data(), 0, s.n * s.c);
+        t->maxpool(s, x.data(), got.data(), 0, 2);
+        t->maxpool(s, x.data(), got.data(), 2, s.n * s.c);
+        ASSERT_EQ(0, std::memcmp(got.data(), want.data(), n_out * 4));
+      }
+  }
+  EXPECT_GT(tested, 0);
+}
+
+}  // namespace
+}  // namespace irtrack
