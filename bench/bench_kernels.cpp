@@ -11,6 +11,7 @@
 #include "kernels/common/isa.h"
 #include "kernels/conv/conv2d_fast.h"
 #include "kernels/conv/conv2d_reference.h"
+#include "kernels/conv/winograd.h"
 
 namespace irtrack {
 
@@ -46,6 +47,8 @@ struct Layer {
 // depthwise 3x3, an AFPN 2x2 stride-2 and 4x4 stride-4 downsampling, a backbone 3x3 stride 2.
 const Layer kLayers[] = {
     {"head_v8_3x3_256_P2", 256, 128, 160, 256, 3, 1, 1, 1},
+    {"head_v11_3x3_256to64_P2", 256, 128, 160, 64, 3, 1, 1, 1},
+    {"head_3x3_64_P2", 64, 128, 160, 64, 3, 1, 1, 1},
     {"afpn_1x1_16to256_P2", 16, 128, 160, 256, 1, 1, 0, 1},
     {"head_v11_dw3x3_256_P2", 256, 128, 160, 256, 3, 1, 1, 256},
     {"afpn_down2x2_32_P3", 16, 128, 160, 32, 2, 2, 0, 1},
@@ -101,6 +104,40 @@ void BM_Conv(benchmark::State& state, const Layer& l, bool fast) {
   state.SetLabel(std::string(fast ? t->isa : "reference"));
 }
 
+// Winograd on the same layer shapes (3x3 stride 1 only); GFLOP/s counts the direct
+// convolution's FLOPs, so it compares with the direct kernel's time.
+void BM_Winograd(benchmark::State& state, const Layer& l, int m) {
+  const Conv2dShape s = shape_of(l);
+  const WinogradTable* t = winograd_fast_table(active_isa());
+  if (!t || !winograd_applicable(s)) {
+    state.SkipWithError("no Winograd for this ISA or shape");
+    return;
+  }
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<float> x(static_cast<size_t>(s.ic * s.ih * s.iw)), w(static_cast<size_t>(s.oc * s.ic * 9)),
+      b(static_cast<size_t>(s.oc)), y(static_cast<size_t>(s.oc * s.oh * s.ow));
+  for (auto& v : x) v = u(rng);
+  for (auto& v : w) v = u(rng);
+  for (auto& v : b) v = u(rng);
+  const std::vector<float> packed = winograd_pack_weights(s, w.data(), m, t->mr);
+  std::vector<float> scratch(static_cast<size_t>(winograd_scratch_floats(s, m, t->lanes, t->mr)));
+  WinogradArgs a;
+  a.s = s;
+  a.x = x.data();
+  a.u = packed.data();
+  a.bias = b.data();
+  a.act = Activation::kSilu;
+  a.y = y.data();
+  for (auto _ : state) {
+    (m == 2 ? t->rows_f2 : t->rows_f4)(a, 0, 0, winograd_tile_rows(s, m), scratch.data());
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.counters["GFLOP/s"] = benchmark::Counter(static_cast<double>(conv2d_flops(s)) * 1e-9,
+                                                 benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel(t->isa);
+}
+
 void register_all() {
 #ifdef IRTRACK_HAVE_ISA_AVX512
   if (isa_available(Isa::kAvx512))
@@ -116,6 +153,10 @@ void register_all() {
   for (const Layer& l : kLayers) {
     benchmark::RegisterBenchmark((std::string("conv/") + l.name + "/fast").c_str(),
                                  [&l](benchmark::State& s) { BM_Conv(s, l, true); })->Unit(benchmark::kMillisecond);
+    if (l.k == 3 && l.stride == 1 && l.groups == 1)
+      for (int m : {2, 4})
+        benchmark::RegisterBenchmark((std::string("conv/") + l.name + "/winograd_f" + std::to_string(m)).c_str(),
+                                     [&l, m](benchmark::State& s) { BM_Winograd(s, l, m); })->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark((std::string("conv/") + l.name + "/reference").c_str(),
                                  [&l](benchmark::State& s) { BM_Conv(s, l, false); })
         ->Unit(benchmark::kMillisecond)->Iterations(1);

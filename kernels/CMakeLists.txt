@@ -20,6 +20,7 @@ add_library(irtrack_kernels STATIC
   eltwise/activation_reference.cpp
   conv/conv2d_reference.cpp
   conv/conv2d_fast.cpp
+  conv/winograd_reference.cpp
   pool/maxpool_reference.cpp
   pool/maxpool_fast.cpp
   resize/resize_reference.cpp
@@ -31,6 +32,7 @@ irtrack_add_isa_variants(irtrack_kernels boxes/score_scan_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels framediff/dynamics_rows_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels flow/farneback_rows_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels conv/conv2d_fast_simd.cpp)
+irtrack_add_isa_variants(irtrack_kernels conv/winograd_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels softmax/softmax_fast_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels pool/maxpool_fast_simd.cpp)
 target_include_directories(irtrack_kernels PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,43 @@
+// Winograd F(2x2, 3x3) and F(4x4, 3x3) for 3x3 stride-1 convolutions (NCHW float32, groups 1,
+// any padding). The algorithm is written once (winograd_impl.h); the scalar reference table
+// and the per-ISA SIMD tables give the same bits. Against direct convolution the result
+// differs by rounding: measured max |diff| / rms(output) about 2e-6 for F(2x2) and 3e-5 for
+// F(4x4) (tests/engine/test_winograd.cpp states the bounds it asserts).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "kernels/common/isa.h"
+#include "kernels/conv/conv2d_reference.h"
+
+namespace irtrack {
+
+struct WinogradArgs {
+  Conv2dShape s;
+  const float* x = nullptr;
+  const float* u = nullptr;  // winograd_pack_weights for this tile size and table's mr
+  const float* bias = nullptr;
+  Activation act = Activation::kNone;
+  float* y = nullptr;
+};
+
+struct WinogradTable {
+  const char* isa;
+  int mr, lanes;
+  // Output tile rows [ty_begin, ty_end) (tile rows of m output rows) of image n.
+  void (*rows_f2)(const WinogradArgs& a, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch);
+  void (*rows_f4)(const WinogradArgs& a, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch);
+};
+
+const WinogradTable& winograd_reference_table();
+// The ISA's SIMD table; null where there is none (scalar, SSE4.2 without FMA).
+const WinogradTable* winograd_fast_table(Isa isa);
+
+bool winograd_applicable(const Conv2dShape& s);
+// U[xi][oc block][ic][mr] = (G g G^T)[xi] per (oc, ic), computed in float64, stored float32.
+std::vector<float> winograd_pack_weights(const Conv2dShape& s, const float* w, int m, int mr);
+int64_t winograd_scratch_floats(const Conv2dShape& s, int m, int lanes, int mr);
+inline int64_t winograd_tile_rows(const Conv2dShape& s, int m) { return (s.oh + m - 1) / m; }
+
+}  // namespace irtrack

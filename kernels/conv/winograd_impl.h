@@ -1,0 +1,140 @@
+// Winograd F(m x m, 3 x 3) convolution, written once over a vector-operations policy `Ops`
+// and instantiated twice: with ScalarOps (one tile per "vector") as the scalar reference in
+// winograd_reference.cpp, and with xsimd batches (tiles across lanes) per ISA in
+// winograd_simd.cpp. Every lane performs the same operations in the same order as the scalar
+// instantiation, so the two give the same bits.
+//
+// Per output tile row and block of tiles: input patches d (a x a, a = m + 2, zero outside the
+// image) -> V = B^T d B; for each Winograd point xi: M[xi] = sum over ic (in order, fma) of
+// U[xi][oc][ic] V[xi][ic]; Y = A^T M A; + bias; activation. U = G g G^T is prepared at load.
+// Each transform entry is a sum over the non-zero coefficients in index order, each an fma.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+
+#include "kernels/conv/winograd.h"
+
+namespace irtrack {
+namespace winograd_detail {
+
+// B^T, A^T of F(2x2, 3x3) and F(4x4, 3x3) (Lavin & Gray), row-major.
+constexpr float kBT2[4][4] = {{1, 0, -1, 0}, {0, 1, 1, 0}, {0, -1, 1, 0}, {0, 1, 0, -1}};
+constexpr float kAT2[2][4] = {{1, 1, 1, 0}, {0, 1, -1, -1}};
+constexpr float kBT4[6][6] = {{4, 0, -5, 0, 1, 0},  {0, -4, -4, 1, 1, 0}, {0, 4, -4, -1, 1, 0},
+                              {0, -2, -1, 2, 1, 0}, {0, 2, -1, -2, 1, 0}, {0, 4, 0, -5, 0, 1}};
+constexpr float kAT4[4][6] = {{1, 1, 1, 1, 1, 0}, {0, 1, -1, 2, -2, 0}, {0, 1, 1, 4, 4, 0}, {0, 1, -1, 8, -8, 1}};
+
+template <int M>
+constexpr float bt(int i, int j) {
+  if constexpr (M == 2) return kBT2[i][j];
+  else return kBT4[i][j];
+}
+template <int M>
+constexpr float at(int i, int j) {
+  if constexpr (M == 2) return kAT2[i][j];
+  else return kAT4[i][j];
+}
+
+// out[i] = sum_j coef(i, j) * in[j * stride] over non-zero coefficients, in j order.
+template <class Ops, int M, int Rows, int Cols, bool kOutput>
+inline void transform_1d(const typename Ops::V* in, int in_stride, typename Ops::V* out, int out_stride) {
+  using V = typename Ops::V;
+  for (int i = 0; i < Rows; ++i) {
+    V acc = Ops::set(0.0f);
+    for (int j = 0; j < Cols; ++j) {
+      const float c = kOutput ? at<M>(i, j) : bt<M>(i, j);
+      if (c != 0.0f) acc = Ops::fma(Ops::set(c), in[j * in_stride], acc);
+    }
+    out[i * out_stride] = acc;
+  }
+}
+
+// Output tile rows [ty_begin, ty_end) of image n. Scratch: winograd_scratch_floats.
+template <class Ops, int M>
+void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch) {
+  using V = typename Ops::V;
+  constexpr int A = M + 2, P = A * A, W = Ops::kWidth, NV = 2, TB = NV * W, MR = Ops::kMr;
+  const Conv2dShape& s = g.s;
+  const int64_t tw = (s.ow + M - 1) / M, nb = (s.oc + MR - 1) / MR;
+  const float* x_img = g.x + n * s.ic * s.ih * s.iw;
+  float* vbuf = scratch;                                // [P][ic][TB]
+  float* mbuf = vbuf + static_cast<int64_t>(P) * s.ic * TB;  // [P][MR][TB]
+  float* dbuf = mbuf + static_cast<int64_t>(P) * MR * TB;    // [A][A][TB]
+  for (int64_t ty = ty_begin; ty < ty_end; ++ty) {
+    for (int64_t t0 = 0; t0 < tw; t0 += TB) {
+      const int64_t cnt = std::min<int64_t>(TB, tw - t0);
+      const int nv = cnt > W ? 2 : 1;
+      // Input transform of every channel.
+      for (int64_t c = 0; c < s.ic; ++c) {
+        const float* xc = x_img + c * s.ih * s.iw;
+        for (int r = 0; r < A; ++r) {
+          const int64_t iy = ty * M + r - s.pad_top;
+          for (int j = 0; j < A; ++j)
+            for (int64_t l = 0; l < TB; ++l) {
+              const int64_t ix = (t0 + l) * M + j - s.pad_left;
+              dbuf[(r * A + j) * TB + l] =
+                  (l < cnt && iy >= 0 && iy < s.ih && ix >= 0 && ix < s.iw) ? xc[iy * s.iw + ix] : 0.0f;
+            }
+        }
+        for (int v = 0; v < nv; ++v) {
+          V d[P], t[P], out[P];
+          for (int k = 0; k < P; ++k) d[k] = Ops::load(dbuf + k * TB + v * W);
+          for (int r = 0; r < A; ++r) transform_1d<Ops, M, A, A, false>(d + r * A, 1, t + r * A, 1);  // d B
+          for (int col = 0; col < A; ++col) transform_1d<Ops, M, A, A, false>(t + col, A, out + col, A);  // B^T .
+          for (int k = 0; k < P; ++k) Ops::store(vbuf + (k * s.ic + c) * TB + v * W, out[k]);
+        }
+      }
+      for (int64_t b = 0; b < nb; ++b) {
+        const int64_t oc0 = b * MR, valid = std::min<int64_t>(MR, s.oc - oc0);
+        // The P products over ic.
+        for (int k = 0; k < P; ++k) {
+          const float* u = g.u + ((static_cast<int64_t>(k) * nb + b) * s.ic) * MR;
+          V acc[MR][NV];
+          for (int m = 0; m < MR; ++m)
+            for (int v = 0; v < NV; ++v) acc[m][v] = Ops::set(0.0f);
+          const float* vk = vbuf + static_cast<int64_t>(k) * s.ic * TB;
+          for (int64_t c = 0; c < s.ic; ++c, u += MR) {
+            V xv[NV];
+            for (int v = 0; v < nv; ++v) xv[v] = Ops::load(vk + c * TB + v * W);
+            for (int m = 0; m < MR; ++m) {
+              const V wv = Ops::set(u[m]);
+              for (int v = 0; v < nv; ++v) acc[m][v] = Ops::fma(wv, xv[v], acc[m][v]);
+            }
+          }
+          for (int m = 0; m < MR; ++m)
+            for (int v = 0; v < nv; ++v) Ops::store(mbuf + (k * MR + m) * TB + v * W, acc[m][v]);
+        }
+        // Output transform, bias, activation, scatter of the valid pixels.
+        for (int64_t m = 0; m < valid; ++m) {
+          const int64_t oc = oc0 + m;
+          float* yo = g.y + (n * s.oc + oc) * s.oh * s.ow;
+          for (int v = 0; v < nv; ++v) {
+            V mv[P], t[M * A], yv[M * M];
+            for (int k = 0; k < P; ++k) mv[k] = Ops::load(mbuf + (k * MR + m) * TB + v * W);
+            for (int col = 0; col < A; ++col) transform_1d<Ops, M, M, A, true>(mv + col, A, t + col, A);  // A^T .
+            for (int r = 0; r < M; ++r) transform_1d<Ops, M, M, A, true>(t + r * A, 1, yv + r * M, 1);   // . A
+            alignas(64) float lanes[16];
+            for (int i = 0; i < M; ++i) {
+              const int64_t oy = ty * M + i;
+              if (oy >= s.oh) break;
+              for (int j = 0; j < M; ++j) {
+                V r = yv[i * M + j];
+                if (g.bias) r = Ops::add(r, Ops::set(g.bias[oc]));
+                r = Ops::act(g.act, r);
+                Ops::store(lanes, r);
+                for (int l = 0; l < W; ++l) {
+                  const int64_t tile = t0 + v * W + l, ox = tile * M + j;
+                  if (tile - t0 < cnt && ox < s.ow) yo[oy * s.ow + ox] = lanes[l];
+                }
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace winograd_detail
+}  // namespace irtrack

@@ -1,0 +1,92 @@
+// Winograd: weight transform, scratch size, dispatch and the scalar reference instantiation.
+#include "kernels/conv/winograd.h"
+
+#include <cmath>
+
+#include "kernels/common/dispatch.h"
+#include "kernels/conv/winograd_impl.h"
+#include "kernels/eltwise/activation_reference.h"
+
+namespace irtrack {
+namespace {
+
+struct ScalarOps {
+  using V = float;
+  static constexpr int kWidth = 1;
+  static constexpr int kMr = 4;
+  static V set(float v) { return v; }
+  static V load(const float* p) { return *p; }
+  static void store(float* p, V v) { *p = v; }
+  static V fma(V a, V b, V c) { return std::fma(a, b, c); }
+  static V add(V a, V b) { return a + b; }
+  static V act(Activation a, V v) { return activate_ref(a, v); }
+};
+
+// G of F(m x m, 3 x 3), float64.
+void g_matrix(int m, double g[6][3]) {
+  static const double g2[4][3] = {{1, 0, 0}, {0.5, 0.5, 0.5}, {0.5, -0.5, 0.5}, {0, 0, 1}};
+  static const double g4[6][3] = {{1.0 / 4, 0, 0},          {-1.0 / 6, -1.0 / 6, -1.0 / 6}, {-1.0 / 6, 1.0 / 6, -1.0 / 6},
+                                  {1.0 / 24, 1.0 / 12, 1.0 / 6}, {1.0 / 24, -1.0 / 12, 1.0 / 6}, {0, 0, 1}};
+  for (int i = 0; i < m + 2; ++i)
+    for (int j = 0; j < 3; ++j) g[i][j] = m == 2 ? g2[i][j] : g4[i][j];
+}
+
+}  // namespace
+
+const WinogradTable& winograd_reference_table() {
+  static const WinogradTable t{"reference", ScalarOps::kMr, 1, &winograd_detail::winograd_rows<ScalarOps, 2>,
+                               &winograd_detail::winograd_rows<ScalarOps, 4>};
+  return t;
+}
+
+IRTRACK_DECLARE_ISA_TABLES(WinogradTable, winograd_isa_table)
+
+const WinogradTable* winograd_fast_table(Isa isa) {
+  static const IsaTables<WinogradTable> tables = [] {
+    IsaTables<WinogradTable> t;
+    IRTRACK_ISA_SET_SSE4(t, winograd_isa_table)
+    IRTRACK_ISA_SET_AVX2(t, winograd_isa_table)
+    IRTRACK_ISA_SET_AVX512(t, winograd_isa_table)
+    IRTRACK_ISA_SET_NEON(t, winograd_isa_table)
+    return t;
+  }();
+  return tables.select(isa);
+}
+
+bool winograd_applicable(const Conv2dShape& s) {
+  return s.kh == 3 && s.kw == 3 && s.stride_h == 1 && s.stride_w == 1 && s.dil_h == 1 && s.dil_w == 1 &&
+         s.groups == 1 && s.pad_top <= 2 && s.pad_left <= 2;
+}
+
+std::vector<float> winograd_pack_weights(const Conv2dShape& s, const float* w, int m, int mr) {
+  const int a = m + 2;
+  double g[6][3];
+  g_matrix(m, g);
+  const int64_t nb = (s.oc + mr - 1) / mr;
+  std::vector<float> u(static_cast<size_t>(a * a * nb * s.ic * mr), 0.0f);
+  for (int64_t oc = 0; oc < s.oc; ++oc)
+    for (int64_t ic = 0; ic < s.ic; ++ic) {
+      const float* k = w + (oc * s.ic + ic) * 9;
+      double gk[6][3];  // G k
+      for (int i = 0; i < a; ++i)
+        for (int j = 0; j < 3; ++j) {
+          gk[i][j] = 0;
+          for (int t = 0; t < 3; ++t) gk[i][j] += g[i][t] * k[t * 3 + j];
+        }
+      for (int i = 0; i < a; ++i)
+        for (int j = 0; j < a; ++j) {
+          double v = 0;
+          for (int t = 0; t < 3; ++t) v += gk[i][t] * g[j][t];  // (G k) G^T
+          const int64_t xi = i * a + j, b = oc / mr;
+          u[static_cast<size_t>(((xi * nb + b) * s.ic + ic) * mr + oc % mr)] = static_cast<float>(v);
+        }
+    }
+  return u;
+}
+
+int64_t winograd_scratch_floats(const Conv2dShape& s, int m, int lanes, int mr) {
+  const int64_t a = m + 2, p = a * a, tb = 2 * lanes;
+  return p * s.ic * tb + p * mr * tb + a * a * tb;
+}
+
+}  // namespace irtrack

@@ -1,0 +1,45 @@
+// Winograd F(2x2 / 4x4, 3x3) with xsimd, compiled once per ISA (IRTRACK_ARCH): tiles across
+// lanes, the algorithm of winograd_impl.h (so the bits of the scalar reference).
+#include <xsimd/xsimd.hpp>
+
+#include <type_traits>
+
+#include "kernels/common/simd_convert.h"
+#include "kernels/conv/winograd_impl.h"
+#include "kernels/eltwise/exp_poly.h"
+
+namespace irtrack {
+namespace {
+
+using Arch = IRTRACK_ARCH;
+
+struct SimdOps {
+  using V = xsimd::batch<float, Arch>;
+  static constexpr int kWidth = static_cast<int>(V::size);
+  static constexpr int kMr = kWidth >= 16 ? 8 : 4;
+  static V set(float v) { return V(v); }
+  static V load(const float* p) { return V::load_unaligned(p); }
+  static void store(float* p, const V& v) { v.store_unaligned(p); }
+  static V fma(const V& a, const V& b, const V& c) { return simd::fma_exact<Arch>(a, b, c); }
+  static V add(const V& a, const V& b) { return a + b; }
+  static V act(Activation a, const V& v) {
+    switch (a) {
+      case Activation::kNone: return v;
+      case Activation::kSilu: return simd::div_exact<Arch>(v, V(1.0f) + exp_poly(-v));
+      case Activation::kSigmoid: return simd::div_exact<Arch>(V(1.0f), V(1.0f) + exp_poly(-v));
+    }
+    return v;
+  }
+};
+
+}  // namespace
+
+const WinogradTable* IRTRACK_ISA_FN(winograd_isa_table)() {
+  // SSE4.2: no FMA, so no bits equal to the reference's std::fma.
+  if constexpr (std::is_same<Arch, xsimd::sse4_2>::value) return nullptr;
+  static const WinogradTable t{IRTRACK_ISA_NAME, SimdOps::kMr, SimdOps::kWidth,
+                               &winograd_detail::winograd_rows<SimdOps, 2>, &winograd_detail::winograd_rows<SimdOps, 4>};
+  return &t;
+}
+
+}  // namespace irtrack
