@@ -53,9 +53,11 @@ class Reader {
     at_ += sizeof(T);
     return true;
   }
-  bool count(uint32_t* v, const char* what) {
+  // A count of items each at least `min_bytes` long: more than the bytes left can hold is
+  // corrupt (and must not become a huge allocation before the reads fail).
+  bool count(uint32_t* v, const char* what, size_t min_bytes = 1) {
     if (!pod(v, what)) return false;
-    if (*v > kMaxCount) return fail(what);
+    if (*v > kMaxCount || *v > (n_ - at_) / min_bytes) return fail(what);
     return true;
   }
   bool str(std::string* s, const char* what) {
@@ -109,13 +111,13 @@ bool read_attribute(Reader* r, Attribute* a) {
     case Attribute::kInt: return r->pod(&a->i, "int attribute");
     case Attribute::kFloat: return r->pod(&a->f, "float attribute");
     case Attribute::kInts:
-      if (!r->count(&n, "ints attribute")) return false;
+      if (!r->count(&n, "ints attribute", 8)) return false;
       a->ints.resize(n);
       for (auto& v : a->ints)
         if (!r->pod(&v, "ints attribute")) return false;
       return true;
     case Attribute::kFloats:
-      if (!r->count(&n, "floats attribute")) return false;
+      if (!r->count(&n, "floats attribute", 8)) return false;
       a->floats.resize(n);
       for (auto& v : a->floats)
         if (!r->pod(&v, "floats attribute")) return false;
@@ -127,7 +129,7 @@ bool read_attribute(Reader* r, Attribute* a) {
 
 bool read_ids(Reader* r, std::vector<int32_t>* ids, size_t tensor_count, bool allow_missing, const char* what) {
   uint32_t n = 0;
-  if (!r->count(&n, what)) return false;
+  if (!r->count(&n, what, 4)) return false;
   ids->resize(n);
   for (auto& id : *ids) {
     if (!r->pod(&id, what)) return false;
@@ -282,7 +284,7 @@ Status ModelFile::open_bytes(const uint8_t* b, size_t size, const std::string& w
   Reader r(b + h.graph_offset, h.graph_bytes);
   Graph& g = graph_;
   uint32_t n = 0;
-  if (r.count(&n, "tensor count")) {
+  if (r.count(&n, "tensor count", 26)) {
     g.tensors.resize(n);
     for (uint32_t i = 0; i < n && r.ok(); ++i) {
       TensorInfo& t = g.tensors[i];
@@ -321,7 +323,7 @@ Status ModelFile::open_bytes(const uint8_t* b, size_t size, const std::string& w
       }
     }
   }
-  if (r.ok() && r.count(&n, "node count")) {
+  if (r.ok() && r.count(&n, "node count", 20)) {
     g.nodes.resize(n);
     for (uint32_t i = 0; i < n && r.ok(); ++i) {
       Node& node = g.nodes[i];
@@ -330,7 +332,7 @@ Status ModelFile::open_bytes(const uint8_t* b, size_t size, const std::string& w
           !read_ids(&r, &node.outputs, g.tensors.size(), false, "node outputs"))
         break;
       uint32_t na = 0;
-      if (!r.count(&na, "attribute count")) break;
+      if (!r.count(&na, "attribute count", 5)) break;
       for (uint32_t k = 0; k < na && r.ok(); ++k) {
         std::string key;
         Attribute a;
@@ -340,7 +342,7 @@ Status ModelFile::open_bytes(const uint8_t* b, size_t size, const std::string& w
   }
   if (r.ok()) read_ids(&r, &g.inputs, g.tensors.size(), false, "graph inputs");
   if (r.ok()) read_ids(&r, &g.outputs, g.tensors.size(), false, "graph outputs");
-  if (r.ok() && r.count(&n, "metadata count"))
+  if (r.ok() && r.count(&n, "metadata count", 8))
     for (uint32_t k = 0; k < n && r.ok(); ++k) {
       std::string key, value;
       if (r.str(&key, "metadata key") && r.str(&value, "metadata value")) g.metadata[key] = value;

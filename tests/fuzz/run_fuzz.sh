@@ -13,7 +13,13 @@ for t in "${targets[@]}"; do
   corpus=$(mktemp -d)
   cp tests/fuzz/corpus/"$t"/* "$corpus"/
   echo "fuzzing $t for ${seconds}s"
-  ./build-fuzz/tests/fuzz/"$t" "$corpus" -max_total_time="$seconds" -max_len=4096 -print_final_stats=1 2>&1 | tail -4
-  rm -rf "$corpus"
+  log=$(mktemp)
+  if ! ./build-fuzz/tests/fuzz/"$t" "$corpus" -max_total_time="$seconds" -max_len=4096 -print_final_stats=1 > "$log" 2>&1; then
+    grep -v '^#' "$log" | tail -60
+    echo "fuzz: $t failed (the crashing input is in the current directory as crash-*/oom-*/leak-*)"
+    exit 1
+  fi
+  tail -4 "$log"
+  rm -rf "$corpus" "$log"
 done
 echo "fuzz: ${#targets[@]} passed, 0 failed"
