@@ -10,12 +10,6 @@
 namespace irtrack {
 namespace {
 
-std::string shape_text(const std::vector<int64_t>& s) {
-  std::string t = "[";
-  for (size_t i = 0; i < s.size(); ++i) t += (i ? "," : "") + std::to_string(s[i]);
-  return t + "]";
-}
-
 // Infers node `n`'s outputs and writes them into the graph (checking any shape already set).
 Status infer_node(Graph* g, const Node& n, std::vector<TensorType>* types) {
   const OpDef* def = find_op(n.op);

@@ -144,6 +144,12 @@ void broadcast_strides(const NdShape& in, const NdShape& out, int64_t* strides) 
   }
 }
 
+std::string shape_text(const std::vector<int64_t>& s) {
+  std::string t = "[";
+  for (size_t i = 0; i < s.size(); ++i) t += (i ? "," : "") + std::to_string(s[i]);
+  return t + "]";
+}
+
 int64_t shape_count(const std::vector<int64_t>& s) {
   int64_t c = 1;
   for (int64_t d : s) c *= d;

@@ -43,5 +43,7 @@ Status to_nd(const Node& n, const std::vector<int64_t>& shape, NdShape* out);
 void broadcast_strides(const NdShape& in, const NdShape& out, int64_t* strides);
 
 int64_t shape_count(const std::vector<int64_t>& s);
+// "[1,3,512,640]", for messages.
+std::string shape_text(const std::vector<int64_t>& s);
 
 }  // namespace irtrack

@@ -27,22 +27,13 @@ Status pool_params(const Graph& g, const Node& n, Pool2dShape* s) {
   if (x->shape.size() != 4) return node_error(n, "only 2-D pooling (4-D input) is supported");
   const auto ks = attr_ints(n, "kernel_shape", {});
   if (ks.size() != 2 || ks[0] < 1 || ks[1] < 1) return node_error(n, "kernel_shape must hold two positive sizes");
-  const auto st = attr_ints(n, "strides", {1, 1});
-  const auto dl = attr_ints(n, "dilations", {1, 1});
-  const auto pd = attr_ints(n, "pads", {0, 0, 0, 0});
-  if (st.size() != 2 || dl.size() != 2 || pd.size() != 4) return node_error(n, "strides, dilations or pads have the wrong length");
-  for (int64_t v : st) if (v < 1) return node_error(n, "stride < 1");
-  for (int64_t v : dl) if (v < 1) return node_error(n, "dilation < 1");
-  for (int64_t v : pd) if (v < 0) return node_error(n, "negative padding");
-  const bool ceil_mode = attr_int(n, "ceil_mode", 0) != 0;
-  const std::string auto_pad = attr_string(n, "auto_pad", "NOTSET");
-  WindowAxis ah{x->shape[2], ks[0], st[0], dl[0], pd[0], pd[2]}, aw{x->shape[3], ks[1], st[1], dl[1], pd[1], pd[3]};
-  if (!window_axis(auto_pad, ceil_mode, &ah) || !window_axis(auto_pad, ceil_mode, &aw))
-    return node_error(n, "auto_pad '" + auto_pad + "' is not supported");
+  WindowAxis ah, aw;
+  const std::string bad = window_2d(n, x->shape[2], x->shape[3], ks[0], ks[1], attr_int(n, "ceil_mode", 0) != 0, &ah, &aw);
+  if (!bad.empty()) return node_error(n, bad);
   if (ah.out <= 0 || aw.out <= 0) return node_error(n, "the input is smaller than the window");
   if (ah.pad_begin >= ah.k * ah.dil || aw.pad_begin >= aw.k * aw.dil) return node_error(n, "padding exceeds the window");
-  *s = Pool2dShape{x->shape[0], x->shape[1], x->shape[2], x->shape[3], ah.out, aw.out, ks[0], ks[1], st[0], st[1],
-                   ah.pad_begin, aw.pad_begin, dl[0], dl[1]};
+  *s = Pool2dShape{x->shape[0], x->shape[1], x->shape[2], x->shape[3], ah.out, aw.out, ks[0], ks[1], ah.stride, aw.stride,
+                   ah.pad_begin, aw.pad_begin, ah.dil, aw.dil};
   return Status::Ok();
 }
 

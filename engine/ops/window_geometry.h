@@ -2,8 +2,12 @@
 // attributes: explicit pads or auto_pad (SAME_UPPER / SAME_LOWER / VALID), ceil_mode.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
+
+#include "engine/graph/graph.h"
+#include "engine/ops/op_support.h"
 
 namespace irtrack {
 
@@ -33,6 +37,29 @@ inline bool window_axis(const std::string& auto_pad, bool ceil_mode, WindowAxis*
   // With ceil_mode the last window must start inside the input or the leading padding.
   if (ceil_mode && (a->out - 1) * a->stride >= a->in + a->pad_begin) --a->out;
   return true;
+}
+
+// The 2-D window of a Conv or MaxPool node: strides, dilations and pads (ONNX attributes,
+// checked) and auto_pad / ceil_mode applied to input size (ih, iw) and kernel (kh, kw).
+// Returns "" or what is wrong.
+inline std::string window_2d(const Node& n, int64_t ih, int64_t iw, int64_t kh, int64_t kw, bool ceil_mode,
+                             WindowAxis* ah, WindowAxis* aw) {
+  const auto st = attr_ints(n, "strides", {1, 1});
+  const auto dl = attr_ints(n, "dilations", {1, 1});
+  const auto pd = attr_ints(n, "pads", {0, 0, 0, 0});
+  if (st.size() != 2 || dl.size() != 2 || pd.size() != 4) return "strides, dilations or pads have the wrong length";
+  for (int64_t v : st)
+    if (v < 1) return "stride < 1";
+  for (int64_t v : dl)
+    if (v < 1) return "dilation < 1";
+  for (int64_t v : pd)
+    if (v < 0) return "negative padding";
+  const std::string auto_pad = attr_string(n, "auto_pad", "NOTSET");
+  *ah = WindowAxis{ih, kh, st[0], dl[0], pd[0], pd[2]};
+  *aw = WindowAxis{iw, kw, st[1], dl[1], pd[1], pd[3]};
+  if (!window_axis(auto_pad, ceil_mode, ah) || !window_axis(auto_pad, ceil_mode, aw))
+    return "auto_pad '" + auto_pad + "' is not supported";
+  return "";
 }
 
 }  // namespace irtrack

@@ -10,14 +10,6 @@
 
 namespace irtrack {
 
-namespace {
-std::string shape_text(const std::vector<int64_t>& s) {
-  std::string t = "[";
-  for (size_t i = 0; i < s.size(); ++i) t += (i ? "," : "") + std::to_string(s[i]);
-  return t + "]";
-}
-}  // namespace
-
 Session::Session() = default;
 Session::~Session() { std::free(arena_); }
 

@@ -97,3 +97,16 @@ struct IsaTables {
     }();                                                                   \
     return *tables.select(isa);                                            \
   }
+
+// Defines `const Table* dispatch_fn(Isa)` for a family with no scalar table of its own: the
+// ISA's table, the next narrower one, or null (the caller then runs its reference kernel).
+#define IRTRACK_DEFINE_OPTIONAL_ISA_DISPATCH(Table, dispatch_fn, name) \
+  IRTRACK_DECLARE_ISA_TABLES(Table, name)                              \
+  const Table* dispatch_fn(Isa isa) {                                  \
+    static const IsaTables<Table> tables = [] {                        \
+      IsaTables<Table> t;                                              \
+      IRTRACK_FILL_ISA_TABLES(t, name)                                 \
+      return t;                                                        \
+    }();                                                               \
+    return tables.select(isa);                                         \
+  }

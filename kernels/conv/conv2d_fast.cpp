@@ -7,19 +7,7 @@
 
 namespace irtrack {
 
-IRTRACK_DECLARE_ISA_TABLES(Conv2dFastTable, conv2d_fast_isa_table)
-
-const Conv2dFastTable* conv2d_fast_table(Isa isa) {
-  static const IsaTables<Conv2dFastTable> tables = [] {
-    IsaTables<Conv2dFastTable> t;
-    IRTRACK_ISA_SET_SSE4(t, conv2d_fast_isa_table)
-    IRTRACK_ISA_SET_AVX2(t, conv2d_fast_isa_table)
-    IRTRACK_ISA_SET_AVX512(t, conv2d_fast_isa_table)
-    IRTRACK_ISA_SET_NEON(t, conv2d_fast_isa_table)
-    return t;
-  }();
-  return tables.select(isa);
-}
+IRTRACK_DEFINE_OPTIONAL_ISA_DISPATCH(Conv2dFastTable, conv2d_fast_table, conv2d_fast_isa_table)
 
 bool conv2d_is_pointwise(const Conv2dShape& s) {
   return s.kh == 1 && s.kw == 1 && s.stride_h == 1 && s.stride_w == 1 && s.pad_top == 0 && s.pad_left == 0 &&

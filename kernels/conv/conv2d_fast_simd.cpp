@@ -8,7 +8,7 @@
 
 #include "kernels/common/simd_convert.h"
 #include "kernels/conv/conv2d_fast.h"
-#include "kernels/eltwise/exp_poly.h"
+#include "kernels/eltwise/activation_simd.h"
 
 namespace irtrack {
 namespace {
@@ -20,14 +20,7 @@ constexpr int kW = static_cast<int>(F::size);
 // registers; 4 x 2 fit the 16 of SSE/AVX2 (and NEON, conservatively).
 constexpr int kMr = kW >= 16 ? 8 : 4;
 
-inline F activate(Activation act, const F& v) {
-  switch (act) {
-    case Activation::kNone: return v;
-    case Activation::kSilu: return simd::div_exact<Arch>(v, F(1.0f) + exp_poly(-v));
-    case Activation::kSigmoid: return simd::div_exact<Arch>(F(1.0f), F(1.0f) + exp_poly(-v));
-  }
-  return v;
-}
+inline F activate(Activation act, const F& v) { return activate_simd<Arch>(act, v); }
 
 // Bias (when there is one, as the reference adds it only then), activation, store of `count`
 // pixels (a partial block goes through a stack buffer) for `valid` output channels.

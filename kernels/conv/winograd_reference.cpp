@@ -39,19 +39,7 @@ const WinogradTable& winograd_reference_table() {
   return t;
 }
 
-IRTRACK_DECLARE_ISA_TABLES(WinogradTable, winograd_isa_table)
-
-const WinogradTable* winograd_fast_table(Isa isa) {
-  static const IsaTables<WinogradTable> tables = [] {
-    IsaTables<WinogradTable> t;
-    IRTRACK_ISA_SET_SSE4(t, winograd_isa_table)
-    IRTRACK_ISA_SET_AVX2(t, winograd_isa_table)
-    IRTRACK_ISA_SET_AVX512(t, winograd_isa_table)
-    IRTRACK_ISA_SET_NEON(t, winograd_isa_table)
-    return t;
-  }();
-  return tables.select(isa);
-}
+IRTRACK_DEFINE_OPTIONAL_ISA_DISPATCH(WinogradTable, winograd_fast_table, winograd_isa_table)
 
 bool winograd_applicable(const Conv2dShape& s) {
   return s.kh == 3 && s.kw == 3 && s.stride_h == 1 && s.stride_w == 1 && s.dil_h == 1 && s.dil_w == 1 &&

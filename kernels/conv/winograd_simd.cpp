@@ -6,7 +6,7 @@
 
 #include "kernels/common/simd_convert.h"
 #include "kernels/conv/winograd_impl.h"
-#include "kernels/eltwise/exp_poly.h"
+#include "kernels/eltwise/activation_simd.h"
 
 namespace irtrack {
 namespace {
@@ -22,14 +22,7 @@ struct SimdOps {
   static void store(float* p, const V& v) { v.store_unaligned(p); }
   static V fma(const V& a, const V& b, const V& c) { return simd::fma_exact<Arch>(a, b, c); }
   static V add(const V& a, const V& b) { return a + b; }
-  static V act(Activation a, const V& v) {
-    switch (a) {
-      case Activation::kNone: return v;
-      case Activation::kSilu: return simd::div_exact<Arch>(v, V(1.0f) + exp_poly(-v));
-      case Activation::kSigmoid: return simd::div_exact<Arch>(V(1.0f), V(1.0f) + exp_poly(-v));
-    }
-    return v;
-  }
+  static V act(Activation a, const V& v) { return activate_simd<Arch>(a, v); }
 };
 
 }  // namespace

@@ -5,18 +5,6 @@
 
 namespace irtrack {
 
-IRTRACK_DECLARE_ISA_TABLES(MaxPoolFastTable, maxpool_fast_isa_table)
-
-const MaxPoolFastTable* maxpool_fast_table(Isa isa) {
-  static const IsaTables<MaxPoolFastTable> tables = [] {
-    IsaTables<MaxPoolFastTable> t;
-    IRTRACK_ISA_SET_SSE4(t, maxpool_fast_isa_table)
-    IRTRACK_ISA_SET_AVX2(t, maxpool_fast_isa_table)
-    IRTRACK_ISA_SET_AVX512(t, maxpool_fast_isa_table)
-    IRTRACK_ISA_SET_NEON(t, maxpool_fast_isa_table)
-    return t;
-  }();
-  return tables.select(isa);
-}
+IRTRACK_DEFINE_OPTIONAL_ISA_DISPATCH(MaxPoolFastTable, maxpool_fast_table, maxpool_fast_isa_table)
 
 }  // namespace irtrack

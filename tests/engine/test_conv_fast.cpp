@@ -12,19 +12,14 @@
 
 #include "kernels/common/isa.h"
 #include "kernels/conv/conv2d_fast.h"
+#include "tests/engine/random_data.h"
 
 namespace irtrack {
 namespace {
 
 constexpr float kGuard = 12345.0f;
 
-std::vector<float> random_vec(size_t n, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> d(-1.0f, 1.0f);
-  std::vector<float> v(n);
-  for (float& x : v) x = d(rng);
-  return v;
-}
+using testing_data::random_vec;
 
 struct Case {
   int64_t ic, ih, iw, oc, kh, kw, stride, pad_t, pad_l, pad_b, pad_r, dil, groups;

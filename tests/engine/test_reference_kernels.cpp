@@ -17,17 +17,12 @@
 #include "kernels/resize/resize_reference.h"
 #include "kernels/softmax/softmax_reference.h"
 #include "kernels/tensor/strided_copy.h"
+#include "tests/engine/random_data.h"
 
 namespace irtrack {
 namespace {
 
-std::vector<float> random_vec(size_t n, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> d(-1.0f, 1.0f);
-  std::vector<float> v(n);
-  for (float& x : v) x = d(rng);
-  return v;
-}
+using testing_data::random_vec;
 
 struct ConvCase {
   int64_t n, ic, ih, iw, oc, kh, kw, sh, sw, pt, pl, pb, pr, dh, dw, groups;

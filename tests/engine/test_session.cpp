@@ -11,19 +11,14 @@
 #include "engine/model/model_file.h"
 #include "engine/runtime/session.h"
 #include "tests/engine/graph_builder.h"
+#include "tests/engine/random_data.h"
 
 namespace irtrack {
 namespace {
 
 using namespace testing_graph;
 
-std::vector<float> random_vec(size_t n, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> d(-1.0f, 1.0f);
-  std::vector<float> v(n);
-  for (float& x : v) x = d(rng);
-  return v;
-}
+using testing_data::random_vec;
 
 // images [1, 4, 12, 10] -> Conv 3x3 (SiLU) -> Conv 3x3 stride 2 depthwise -> Add bias row -> y
 Graph conv_graph() {

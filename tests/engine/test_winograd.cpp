@@ -12,17 +12,12 @@
 
 #include "kernels/common/isa.h"
 #include "kernels/conv/winograd.h"
+#include "tests/engine/random_data.h"
 
 namespace irtrack {
 namespace {
 
-std::vector<float> random_vec(size_t n, uint32_t seed, float scale) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> d(-scale, scale);
-  std::vector<float> v(n);
-  for (float& x : v) x = d(rng);
-  return v;
-}
+using testing_data::random_vec;
 
 std::vector<float> run(const WinogradTable& t, int m, const Conv2dShape& s, const std::vector<float>& x,
                        const std::vector<float>& w, const std::vector<float>& b, Activation act) {
