@@ -50,6 +50,9 @@ enum class KernelSet { kReference, kFast };
 struct KernelOptions {
   KernelSet set = KernelSet::kReference;
   int threads = 1;  // the pool's size: kernels size their per-thread scratch by it
+  // With kFast: Winograd for the 3x3 stride-1 convolutions where it wins (not the reference's
+  // bits; within a stated tolerance). Off: every fast kernel is bit-identical to the reference.
+  bool winograd = true;
 };
 
 struct OpDef {

@@ -8,6 +8,7 @@
 #include "engine/ops/window_geometry.h"
 #include "kernels/conv/conv2d_fast.h"
 #include "kernels/conv/conv2d_reference.h"
+#include "kernels/conv/winograd.h"
 
 namespace irtrack {
 namespace {
@@ -137,6 +138,52 @@ class FastConvKernel : public OpKernel {
   int threads_ = 1;
 };
 
+// Winograd F(2x2, 3x3) (kernels/conv/winograd.h) for 3x3 stride-1 convolutions wide enough
+// for it to beat the direct kernel: 2.25x fewer multiplications, not the reference's bits
+// (within the tolerance tests/engine/test_winograd.cpp states). Work split over tile rows.
+class WinogradConvKernel : public OpKernel {
+ public:
+  static constexpr int kM = 2;
+  WinogradConvKernel(const ConvParams& p, const WinogradTable* t, const float* w, int threads) : p_(p), t_(t) {
+    packed_ = winograd_pack_weights(p.s, w, kM, t->mr);
+    scratch_floats_ = static_cast<size_t>(winograd_scratch_floats(p.s, kM, t->lanes, t->mr));
+    threads_ = threads;
+    scratch_.assign(scratch_floats_ * static_cast<size_t>(threads), 0.0f);
+  }
+  Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t, ThreadPool* pool) override {
+    WinogradArgs a;
+    a.s = p_.s;
+    a.x = in[0].as<const float>();
+    a.u = packed_.data();
+    a.bias = n_in > 2 && in[2].data ? in[2].as<const float>() : nullptr;
+    a.act = p_.act;
+    a.y = out[0].as<float>();
+    const int64_t rows = winograd_tile_rows(p_.s, kM);
+    auto body = [&](size_t b, size_t e, int thread) {
+      float* scratch = scratch_.data() + static_cast<size_t>(thread % threads_) * scratch_floats_;
+      for (size_t item = b; item < e;) {
+        const int64_t img = static_cast<int64_t>(item) / rows, first = static_cast<int64_t>(item) % rows;
+        const int64_t last = std::min<int64_t>(rows, first + static_cast<int64_t>(e - item));
+        t_->rows_f2(a, img, first, last, scratch);
+        item += static_cast<size_t>(last - first);
+      }
+    };
+    parallel_rows(pool, p_.s.n * rows, conv2d_flops(p_.s), body);
+    return Status::Ok();
+  }
+
+ private:
+  ConvParams p_;
+  const WinogradTable* t_;
+  std::vector<float> packed_, scratch_;
+  size_t scratch_floats_ = 0;
+  int threads_ = 1;
+};
+
+// Where Winograd wins over the direct kernel (bench_kernels): enough channels for its
+// products to dominate its transforms.
+bool winograd_wins(const Conv2dShape& s) { return winograd_applicable(s) && s.ic >= 32 && s.oc >= 32; }
+
 Status create_conv(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out) {
   ConvParams p;
   IRTRACK_RETURN_IF_ERROR(conv_params(g, n, &p));
@@ -144,7 +191,13 @@ Status create_conv(const Graph& g, const Node& n, const KernelOptions& k, std::u
   const Conv2dFastTable* t = k.set == KernelSet::kFast ? conv2d_fast_table(active_isa()) : nullptr;
   // The fast path needs constant weights to pack (a weight computed at run time stays on the
   // reference path) and a shape it takes.
-  if (t && w->kind == TensorKind::kConstant && w->data && conv2d_fast_supported(p.s)) {
+  const bool constant_w = w->kind == TensorKind::kConstant && w->data;
+  const WinogradTable* wt = k.set == KernelSet::kFast && k.winograd ? winograd_fast_table(active_isa()) : nullptr;
+  if (wt && constant_w && winograd_wins(p.s)) {
+    out->reset(new WinogradConvKernel(p, wt, reinterpret_cast<const float*>(w->data), std::max(k.threads, 1)));
+    return Status::Ok();
+  }
+  if (t && constant_w && conv2d_fast_supported(p.s)) {
     out->reset(new FastConvKernel(p, t, reinterpret_cast<const float*>(w->data), std::max(k.threads, 1)));
     return Status::Ok();
   }

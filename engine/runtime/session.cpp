@@ -130,6 +130,7 @@ Status Session::prepare() {
     KernelOptions k;
     k.set = options_.kernels;
     k.threads = options_.threads;
+    k.winograd = options_.winograd;
     IRTRACK_RETURN_IF_ERROR(find_op(n.op)->create(g, n, k, &s.kernel));
     for (int32_t id : n.inputs) {
       TensorRef r;

@@ -30,9 +30,13 @@ namespace irtrack {
 
 struct SessionOptions {
   int threads = 1;
-  // kFast selects the SIMD kernels where they exist (issue 5); today every op runs its
-  // reference kernel either way.
+  // kFast selects the SIMD kernels where they exist (bit-identical to the reference unless
+  // `winograd` is on); kReference the scalar reference kernels.
   KernelSet kernels = KernelSet::kReference;
+  // With kFast: Winograd F(2x2, 3x3) for wide 3x3 stride-1 convolutions — faster, but not the
+  // reference's bits (kernels/conv/winograd.h states the tolerance). false keeps every fast
+  // kernel bit-identical to the reference.
+  bool winograd = true;
   // Give every tensor its own bytes so all intermediates can be read after run() (--dump-all).
   bool keep_intermediates = false;
   // Refuse a model whose arena would exceed this many bytes (0: no limit) — for devices with

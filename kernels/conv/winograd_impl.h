@@ -50,85 +50,114 @@ inline void transform_1d(const typename Ops::V* in, int in_stride, typename Ops:
   }
 }
 
+// One register block of the products: MR output channels x NV vectors of tiles, K = ic in
+// order (NV a template parameter so the accumulators stay in registers).
+template <class Ops, int MR, int NV, int TB>
+inline void product_block(const float* u, const float* vk, int64_t ic, float* out, int64_t out_stride) {
+  using V = typename Ops::V;
+  constexpr int W = Ops::kWidth;
+  V acc[MR][NV];
+  for (int m = 0; m < MR; ++m)
+    for (int v = 0; v < NV; ++v) acc[m][v] = Ops::set(0.0f);
+  for (int64_t c = 0; c < ic; ++c, u += MR) {
+    V xv[NV];
+    for (int v = 0; v < NV; ++v) xv[v] = Ops::load(vk + c * TB + v * W);
+    for (int m = 0; m < MR; ++m) {
+      const V wv = Ops::set(u[m]);
+      for (int v = 0; v < NV; ++v) acc[m][v] = Ops::fma(wv, xv[v], acc[m][v]);
+    }
+  }
+  for (int m = 0; m < MR; ++m)
+    for (int v = 0; v < NV; ++v) Ops::store(out + m * out_stride + v * W, acc[m][v]);
+}
+
 // Output tile rows [ty_begin, ty_end) of image n. Scratch: winograd_scratch_floats.
+//
+// Loop order, for cache reuse: per block of TB tiles, (1) every channel's patches are split
+// into M phase rows (no per-element bounds checks) and transformed into V[xi][ic][TB];
+// (2) per Winograd point xi, all output-channel blocks are multiplied with that point's
+// V[xi] (a few KB, cache-resident) into M[xi][oc][TB]; (3) each output channel's tiles are
+// transformed back and scattered into the output rows.
 template <class Ops, int M>
 void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch) {
   using V = typename Ops::V;
   constexpr int A = M + 2, P = A * A, W = Ops::kWidth, NV = 2, TB = NV * W, MR = Ops::kMr;
+  constexpr int kLine = TB * M + A;   // input columns one row of a tile block reads
+  constexpr int kPhase = TB + 2;      // floats per phase row (j / M <= 1 past the block)
   const Conv2dShape& s = g.s;
-  const int64_t tw = (s.ow + M - 1) / M, nb = (s.oc + MR - 1) / MR;
+  const int64_t tw = (s.ow + M - 1) / M, nb = (s.oc + MR - 1) / MR, ocp = nb * MR;
   const float* x_img = g.x + n * s.ic * s.ih * s.iw;
-  float* vbuf = scratch;                                // [P][ic][TB]
-  float* mbuf = vbuf + static_cast<int64_t>(P) * s.ic * TB;  // [P][MR][TB]
-  float* dbuf = mbuf + static_cast<int64_t>(P) * MR * TB;    // [A][A][TB]
+  float* vbuf = scratch;                                       // [P][ic][TB]
+  float* mbuf = vbuf + static_cast<int64_t>(P) * s.ic * TB;    // [P][ocp][TB]
+  float* line = mbuf + static_cast<int64_t>(P) * ocp * TB;     // [kLine]
+  float* phase = line + kLine;                                 // [A][M][kPhase]
   for (int64_t ty = ty_begin; ty < ty_end; ++ty) {
     for (int64_t t0 = 0; t0 < tw; t0 += TB) {
       const int64_t cnt = std::min<int64_t>(TB, tw - t0);
       const int nv = cnt > W ? 2 : 1;
-      // Input transform of every channel.
+      const int64_t x0 = t0 * M - s.pad_left;  // input column of line[0]
+      // (1) Input transform of every channel.
       for (int64_t c = 0; c < s.ic; ++c) {
         const float* xc = x_img + c * s.ih * s.iw;
         for (int r = 0; r < A; ++r) {
           const int64_t iy = ty * M + r - s.pad_top;
-          for (int j = 0; j < A; ++j)
-            for (int64_t l = 0; l < TB; ++l) {
-              const int64_t ix = (t0 + l) * M + j - s.pad_left;
-              dbuf[(r * A + j) * TB + l] =
-                  (l < cnt && iy >= 0 && iy < s.ih && ix >= 0 && ix < s.iw) ? xc[iy * s.iw + ix] : 0.0f;
-            }
+          float* ph = phase + r * M * kPhase;
+          if (iy < 0 || iy >= s.ih) {
+            std::fill(ph, ph + M * kPhase, 0.0f);
+            continue;
+          }
+          const float* row = xc + iy * s.iw;
+          for (int k = 0; k < kLine; ++k) {
+            const int64_t ix = x0 + k;
+            line[k] = (ix >= 0 && ix < s.iw) ? row[ix] : 0.0f;
+          }
+          // Phase q holds columns q, q + M, q + 2M, ... of the line (tile l's column j is
+          // phase j % M, index l + j / M); tiles past cnt read zeros or the next tiles —
+          // their results are never stored.
+          for (int q = 0; q < M; ++q)
+            for (int l = 0; l < kPhase; ++l) ph[q * kPhase + l] = (l * M + q < kLine) ? line[l * M + q] : 0.0f;
         }
         for (int v = 0; v < nv; ++v) {
           V d[P], t[P], out[P];
-          for (int k = 0; k < P; ++k) d[k] = Ops::load(dbuf + k * TB + v * W);
+          for (int r = 0; r < A; ++r)
+            for (int j = 0; j < A; ++j)
+              d[r * A + j] = Ops::load(phase + (r * M + j % M) * kPhase + j / M + v * W);
           for (int r = 0; r < A; ++r) transform_1d<Ops, M, A, A, false>(d + r * A, 1, t + r * A, 1);  // d B
           for (int col = 0; col < A; ++col) transform_1d<Ops, M, A, A, false>(t + col, A, out + col, A);  // B^T .
           for (int k = 0; k < P; ++k) Ops::store(vbuf + (k * s.ic + c) * TB + v * W, out[k]);
         }
       }
-      for (int64_t b = 0; b < nb; ++b) {
-        const int64_t oc0 = b * MR, valid = std::min<int64_t>(MR, s.oc - oc0);
-        // The P products over ic.
-        for (int k = 0; k < P; ++k) {
+      // (2) The P products over ic (in order), every output-channel block.
+      for (int k = 0; k < P; ++k) {
+        const float* vk = vbuf + static_cast<int64_t>(k) * s.ic * TB;
+        for (int64_t b = 0; b < nb; ++b) {
           const float* u = g.u + ((static_cast<int64_t>(k) * nb + b) * s.ic) * MR;
-          V acc[MR][NV];
-          for (int m = 0; m < MR; ++m)
-            for (int v = 0; v < NV; ++v) acc[m][v] = Ops::set(0.0f);
-          const float* vk = vbuf + static_cast<int64_t>(k) * s.ic * TB;
-          for (int64_t c = 0; c < s.ic; ++c, u += MR) {
-            V xv[NV];
-            for (int v = 0; v < nv; ++v) xv[v] = Ops::load(vk + c * TB + v * W);
-            for (int m = 0; m < MR; ++m) {
-              const V wv = Ops::set(u[m]);
-              for (int v = 0; v < nv; ++v) acc[m][v] = Ops::fma(wv, xv[v], acc[m][v]);
-            }
-          }
-          for (int m = 0; m < MR; ++m)
-            for (int v = 0; v < nv; ++v) Ops::store(mbuf + (k * MR + m) * TB + v * W, acc[m][v]);
+          float* out = mbuf + (k * ocp + b * MR) * TB;
+          if (nv == 2) product_block<Ops, MR, 2, TB>(u, vk, s.ic, out, TB);
+          else product_block<Ops, MR, 1, TB>(u, vk, s.ic, out, TB);
         }
-        // Output transform, bias, activation, scatter of the valid pixels.
-        for (int64_t m = 0; m < valid; ++m) {
-          const int64_t oc = oc0 + m;
-          float* yo = g.y + (n * s.oc + oc) * s.oh * s.ow;
-          for (int v = 0; v < nv; ++v) {
-            V mv[P], t[M * A], yv[M * M];
-            for (int k = 0; k < P; ++k) mv[k] = Ops::load(mbuf + (k * MR + m) * TB + v * W);
-            for (int col = 0; col < A; ++col) transform_1d<Ops, M, M, A, true>(mv + col, A, t + col, A);  // A^T .
-            for (int r = 0; r < M; ++r) transform_1d<Ops, M, M, A, true>(t + r * A, 1, yv + r * M, 1);   // . A
-            alignas(64) float lanes[16];
-            for (int i = 0; i < M; ++i) {
-              const int64_t oy = ty * M + i;
-              if (oy >= s.oh) break;
-              for (int j = 0; j < M; ++j) {
-                V r = yv[i * M + j];
-                if (g.bias) r = Ops::add(r, Ops::set(g.bias[oc]));
-                r = Ops::act(g.act, r);
-                Ops::store(lanes, r);
-                for (int l = 0; l < W; ++l) {
-                  const int64_t tile = t0 + v * W + l, ox = tile * M + j;
-                  if (tile - t0 < cnt && ox < s.ow) yo[oy * s.ow + ox] = lanes[l];
-                }
-              }
+      }
+      // (3) Output transform, bias, activation, scatter of the valid pixels.
+      const int64_t rows_here = std::min<int64_t>(M, s.oh - ty * M);
+      for (int64_t oc = 0; oc < s.oc; ++oc) {
+        float* yo = g.y + (n * s.oc + oc) * s.oh * s.ow;
+        for (int v = 0; v < nv; ++v) {
+          V mv[P], t[M * A], yv[M * M];
+          for (int k = 0; k < P; ++k) mv[k] = Ops::load(mbuf + (k * ocp + oc) * TB + v * W);
+          for (int col = 0; col < A; ++col) transform_1d<Ops, M, M, A, true>(mv + col, A, t + col, A);  // A^T .
+          for (int r = 0; r < M; ++r) transform_1d<Ops, M, M, A, true>(t + r * A, 1, yv + r * M, 1);   // . A
+          const int64_t first_tile = t0 + v * W;
+          const int64_t tiles = std::min<int64_t>(W, t0 + cnt - first_tile);
+          alignas(64) float lanes[M][16];
+          for (int64_t i = 0; i < rows_here; ++i) {
+            for (int j = 0; j < M; ++j) {
+              V r = yv[i * M + j];
+              if (g.bias) r = Ops::add(r, Ops::set(g.bias[oc]));
+              Ops::store(lanes[j], Ops::act(g.act, r));
             }
+            float* dst = yo + (ty * M + i) * s.ow + first_tile * M;
+            const int64_t pixels = std::min<int64_t>(tiles * M, s.ow - first_tile * M);
+            for (int64_t p = 0; p < pixels; ++p) dst[p] = lanes[p % M][p / M];
           }
         }
       }

@@ -73,8 +73,9 @@ std::vector<float> winograd_pack_weights(const Conv2dShape& s, const float* w, i
 }
 
 int64_t winograd_scratch_floats(const Conv2dShape& s, int m, int lanes, int mr) {
-  const int64_t a = m + 2, p = a * a, tb = 2 * lanes;
-  return p * s.ic * tb + p * mr * tb + a * a * tb;
+  // vbuf [P][ic][TB] + mbuf [P][oc padded to mr][TB] + line + phase rows (winograd_impl.h).
+  const int64_t a = m + 2, p = a * a, tb = 2 * lanes, ocp = (s.oc + mr - 1) / mr * mr;
+  return p * s.ic * tb + p * ocp * tb + (tb * m + a) + a * m * (tb + 2);
 }
 
 }  // namespace irtrack

@@ -2,7 +2,7 @@
 // (tests/fixtures/models/, made by tests/fixtures/make_model_fixtures.py): ONNX -> convert ->
 // model file bytes -> load -> run, then boxes within 1e-3 px, scores within 1e-4, the same
 // detections after NMS, and bit-identical outputs across runs, 1, 2 and 4 threads and the
-// reference and fast kernel sets.
+// reference and fast kernel sets; with Winograd on, the same bounds and detections.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,10 +40,11 @@ void load_fixture(const std::string& name, Loaded* l) {
 }
 
 // Runs the model file image with `threads` threads; returns the single output.
-std::vector<float> run_image(const Loaded& l, int threads, int runs = 1, KernelSet kernels = KernelSet::kReference) {
+std::vector<float> run_image(const Loaded& l, int threads, int runs = 1, KernelSet kernels = KernelSet::kReference,
+                             bool winograd = false) {
   // One file per configuration, thread count and kernel set: ctest runs configurations in parallel.
   const std::string path = std::string(IRTRACK_BINARY_DIR) + "/golden_" + l.name + "_" + std::to_string(threads) +
-                           (kernels == KernelSet::kFast ? "_fast" : "") + ".irm";
+                           (kernels == KernelSet::kFast ? "_fast" : "") + (winograd ? "_wino" : "") + ".irm";
   {
     FILE* f = std::fopen(path.c_str(), "wb");
     std::fwrite(l.image.data(), 1, l.image.size(), f);
@@ -53,6 +54,7 @@ std::vector<float> run_image(const Loaded& l, int threads, int runs = 1, KernelS
   SessionOptions o;
   o.threads = threads;
   o.kernels = kernels;
+  o.winograd = winograd;
   Status st = s.load(path, o);
   EXPECT_TRUE(st.ok()) << st.message();
   if (!st.ok()) return {};
@@ -117,12 +119,41 @@ TEST_P(GoldenModel, MatchesPyTorchAndIsDeterministic) {
     ASSERT_EQ(yt.size(), y.size());
     EXPECT_EQ(0, std::memcmp(yt.data(), y.data(), y.size() * 4)) << threads << " threads differ from 1";
   }
-  // The fast kernels (SIMD convolution on this machine's best ISA) give the reference's bits,
-  // at any thread count.
+  // The fast kernels (this machine's best ISA) without Winograd give the reference's bits, at
+  // any thread count.
   for (int threads : {1, 2, 4}) {
     const std::vector<float> yf = run_image(l, threads, 2, KernelSet::kFast);
     ASSERT_EQ(yf.size(), y.size());
     EXPECT_EQ(0, std::memcmp(yf.data(), y.data(), y.size() * 4)) << "fast kernels, " << threads << " threads";
+  }
+  // With Winograd: other bits, the same bounds against PyTorch, the same detections, and still
+  // identical across thread counts.
+  const std::vector<float> yw = run_image(l, 1, 2, KernelSet::kFast, true);
+  ASSERT_EQ(yw.size(), y.size());
+  double wbox = 0, wscore = 0;
+  for (size_t r = 0; r < rows; ++r)
+    for (size_t i = 0; i < n; ++i) {
+      const double d = std::fabs(static_cast<double>(yw[r * n + i]) - ref[r * n + i]);
+      (r < 4 ? wbox : wscore) = std::max(r < 4 ? wbox : wscore, d);
+    }
+  std::printf("%s with Winograd: max |engine - PyTorch|: boxes %.3g px, scores %.3g\n", GetParam(), wbox, wscore);
+  EXPECT_LE(wbox, 1e-3);
+  EXPECT_LE(wscore, 1e-4);
+  {
+    DetectionDecoder dec;
+    std::vector<Detection> a, b;
+    ASSERT_TRUE(dec.decode(yw.data(), 1, n, DecodeParams{}, nullptr, &a).ok());
+    ASSERT_TRUE(dec.decode(ref, 1, n, DecodeParams{}, nullptr, &b).ok());
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_NEAR(a[k].x1, b[k].x1, 1e-3);
+      EXPECT_NEAR(a[k].y2, b[k].y2, 1e-3);
+      EXPECT_NEAR(a[k].score, b[k].score, 1e-4);
+    }
+  }
+  for (int threads : {2, 4}) {
+    const std::vector<float> ywt = run_image(l, threads, 1, KernelSet::kFast, true);
+    EXPECT_EQ(0, std::memcmp(ywt.data(), yw.data(), yw.size() * 4)) << "Winograd, " << threads << " threads";
   }
 }
 

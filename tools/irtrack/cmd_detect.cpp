@@ -30,14 +30,14 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 int cmd_detect(int argc, char** argv) {
   ArgSpec spec;
   spec.value_flags = {"--image", "--threads", "--conf", "--iou", "--max-det", "--repeat", "--kernels"};
-  spec.switches = {"--help"};
+  spec.switches = {"--help", "--no-winograd"};
   Args args;
   Status st = parse_args(argc, argv, 2, spec, &args);
   const bool help = args.switches.count("--help") > 0;
   if (help || (st.ok() && (args.positional.size() != 1 || !args.has("--image")))) {
     std::fprintf(help ? stdout : stderr,
                  "usage: irtrack detect MODEL.irm --image FRAME.npy [--threads N] [--conf 0.2] [--iou 0.2]\n"
-                 "                      [--max-det 5] [--repeat N] [--kernels reference|fast]\n"
+                 "                      [--max-det 5] [--repeat N] [--kernels reference|fast] [--no-winograd]\n"
                  "  FRAME.npy: H x W x 3 uint8 (as `irtrack dynamics` writes); letterboxed to the model\n"
                  "  input (pad 114; (v - mean) / std from the model's metadata, default /255);\n"
                  "  prints boxes in frame pixels (x1 y1 x2 y2 score)\n");
@@ -64,6 +64,7 @@ int cmd_detect(int argc, char** argv) {
   const std::string kernels = args.get("--kernels", "fast");
   if (kernels != "reference" && kernels != "fast") return fail(Status::Error("--kernels must be reference or fast"));
   o.kernels = kernels == "fast" ? KernelSet::kFast : KernelSet::kReference;
+  o.winograd = args.switches.count("--no-winograd") == 0;
   Session s;
   auto t = std::chrono::steady_clock::now();
   st = s.load(args.positional[0], o);

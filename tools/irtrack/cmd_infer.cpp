@@ -66,20 +66,22 @@ int cmd_infer(int argc, char** argv) {
   ArgSpec spec;
   spec.value_flags = {"--input", "--output-dir", "--threads", "--kernels", "--dump-all", "--repeat"};
   spec.repeated_flags = {"--input"};
-  spec.switches = {"--help", "--profile"};
+  spec.switches = {"--help", "--profile", "--no-winograd"};
   Args args;
   Status st = parse_args(argc, argv, 2, spec, &args);
   const bool help = args.switches.count("--help") > 0;
   if (help || (st.ok() && (args.positional.size() != 1 || !args.has("--input")))) {
     std::fprintf(help ? stdout : stderr,
                  "usage: irtrack infer MODEL.irm --input X.npy [--input Y.npy ...] [--output-dir DIR]\n"
-                 "                     [--threads N] [--kernels reference|fast] [--dump-all DIR] [--repeat N] [--profile]\n"
+                 "                     [--threads N] [--kernels reference|fast] [--no-winograd] [--dump-all DIR]\n"
+                 "                     [--repeat N] [--profile]\n"
                  "  inputs in graph-input order; writes DIR/<output name>.npy for each graph output;\n"
                  "  --dump-all writes every tensor the run computes under its ONNX name;\n"
                  "  --repeat N runs N more times after the first and prints min / median ms of run()\n"
                  "  --profile prints the time per op type over the repeats (or the one run)\n"
-                 "  --kernels fast: SIMD kernels where they exist (convolution, on ISAs with FMA), bit-identical\n"
-                 "  to the reference; every other op runs its reference kernel\n");
+                 "  --kernels fast: SIMD kernels where they exist (convolution, softmax, MatMul, max pooling),\n"
+                 "  bit-identical to the reference, except Winograd for wide 3x3 stride-1 convolutions (other\n"
+                 "  bits, within tolerance); --no-winograd keeps every fast kernel bit-identical\n");
     return help ? 0 : 2;
   }
   if (!st.ok()) {
@@ -101,6 +103,7 @@ int cmd_infer(int argc, char** argv) {
   if (kernels == "reference") o.kernels = KernelSet::kReference;
   else if (kernels == "fast") o.kernels = KernelSet::kFast;
   else return fail(Status::Error("--kernels must be reference or fast, not '" + kernels + "'"));
+  o.winograd = args.switches.count("--no-winograd") == 0;
   const std::string dump_dir = args.get("--dump-all", "");
   o.keep_intermediates = !dump_dir.empty();
 
