@@ -1,8 +1,9 @@
 // Winograd F(2x2, 3x3) and F(4x4, 3x3) for 3x3 stride-1 convolutions (NCHW float32, groups 1,
 // any padding). The algorithm is written once (winograd_impl.h); the scalar reference table
 // and the per-ISA SIMD tables give the same bits. Against direct convolution the result
-// differs by rounding: measured max |diff| / rms(output) about 2e-6 for F(2x2) and 3e-5 for
-// F(4x4) (tests/engine/test_winograd.cpp states the bounds it asserts).
+// differs by rounding: tests/engine/test_winograd.cpp asserts max |diff| <= 1e-5 (F2) and
+// 2e-4 (F4) times rms(output). The engine uses F(2x2): faster here than F(4x4) and ~10x more
+// accurate (bench/bench_kernels.cpp times both).
 #pragma once
 
 #include <cstdint>
