@@ -39,6 +39,10 @@ class OpKernel {
  public:
   virtual ~OpKernel() = default;
   virtual Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t n_out, ThreadPool* pool) = 0;
+  // Working memory a kernel needs during run() (all threads together). Nodes run one at a
+  // time, so the session gives every kernel the same buffer, sized to the largest request.
+  virtual size_t scratch_floats() const { return 0; }
+  virtual void bind_scratch(float* scratch) { (void)scratch; }
 };
 
 // Which implementation an op's kernel uses: the scalar reference, or the fastest the CPU runs

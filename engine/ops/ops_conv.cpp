@@ -97,9 +97,10 @@ class FastConvKernel : public OpKernel {
     pointwise_ = conv2d_is_pointwise(s);
     if (!depthwise_) packed_ = conv2d_pack_weights(s, w, t->mr);
     scratch_floats_ = static_cast<size_t>(conv2d_fast_scratch_floats(s, t->lanes));
-    scratch_.assign(scratch_floats_ * static_cast<size_t>(threads), 0.0f);
     threads_ = threads;
   }
+  size_t scratch_floats() const override { return scratch_floats_ * static_cast<size_t>(threads_); }
+  void bind_scratch(float* scratch) override { scratch_ = scratch; }
   Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t, ThreadPool* pool) override {
     Conv2dFastArgs a;
     a.s = p_.s;
@@ -112,7 +113,7 @@ class FastConvKernel : public OpKernel {
     const int64_t per_image = pointwise_ ? (p_.s.oh * p_.s.ow + kPixelBlock - 1) / kPixelBlock : p_.s.oh;
     const int64_t plane = p_.s.oh * p_.s.ow;
     auto body = [&](size_t b, size_t e, int thread) {
-      float* scratch = scratch_.data() + static_cast<size_t>(thread % threads_) * scratch_floats_;
+      float* scratch = scratch_ + static_cast<size_t>(thread % threads_) * scratch_floats_;
       for (size_t item = b; item < e;) {
         // Items are (image, row) or (image, pixel block); consecutive items of one image run
         // as one range.
@@ -133,7 +134,8 @@ class FastConvKernel : public OpKernel {
   ConvParams p_;
   const Conv2dFastTable* t_;
   bool depthwise_ = false, pointwise_ = false;
-  std::vector<float> packed_, scratch_;
+  std::vector<float> packed_;
+  float* scratch_ = nullptr;
   size_t scratch_floats_ = 0;
   int threads_ = 1;
 };
@@ -148,8 +150,9 @@ class WinogradConvKernel : public OpKernel {
     packed_ = winograd_pack_weights(p.s, w, kM, t->mr);
     scratch_floats_ = static_cast<size_t>(winograd_scratch_floats(p.s, kM, t->lanes, t->mr));
     threads_ = threads;
-    scratch_.assign(scratch_floats_ * static_cast<size_t>(threads), 0.0f);
   }
+  size_t scratch_floats() const override { return scratch_floats_ * static_cast<size_t>(threads_); }
+  void bind_scratch(float* scratch) override { scratch_ = scratch; }
   Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t, ThreadPool* pool) override {
     WinogradArgs a;
     a.s = p_.s;
@@ -160,7 +163,7 @@ class WinogradConvKernel : public OpKernel {
     a.y = out[0].as<float>();
     const int64_t rows = winograd_tile_rows(p_.s, kM);
     auto body = [&](size_t b, size_t e, int thread) {
-      float* scratch = scratch_.data() + static_cast<size_t>(thread % threads_) * scratch_floats_;
+      float* scratch = scratch_ + static_cast<size_t>(thread % threads_) * scratch_floats_;
       for (size_t item = b; item < e;) {
         const int64_t img = static_cast<int64_t>(item) / rows, first = static_cast<int64_t>(item) % rows;
         const int64_t last = std::min<int64_t>(rows, first + static_cast<int64_t>(e - item));
@@ -175,7 +178,8 @@ class WinogradConvKernel : public OpKernel {
  private:
   ConvParams p_;
   const WinogradTable* t_;
-  std::vector<float> packed_, scratch_;
+  std::vector<float> packed_;
+  float* scratch_ = nullptr;
   size_t scratch_floats_ = 0;
   int threads_ = 1;
 };

@@ -1,6 +1,7 @@
 // Session (see session.h).
 #include "engine/runtime/session.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -152,6 +153,10 @@ Status Session::prepare() {
     }
     steps_.push_back(std::move(s));
   }
+  size_t scratch = 0;
+  for (const Step& s : steps_) scratch = std::max(scratch, s.kernel->scratch_floats());
+  scratch_.assign(scratch, 0.0f);
+  for (Step& s : steps_) s.kernel->bind_scratch(scratch_.data());
   node_ms_.assign(steps_.size(), 0.0);
   return Status::Ok();
 }

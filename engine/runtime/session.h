@@ -80,6 +80,8 @@ class Session {
   const void* tensor_bytes(int32_t id) const;
 
   size_t arena_bytes() const { return plan_.arena_bytes; }
+  // The kernels' shared working memory (packed weights are not counted).
+  size_t scratch_bytes() const { return scratch_.size() * sizeof(float); }
   const MemoryPlan& memory_plan() const { return plan_; }
   int64_t flops() const;
 
@@ -99,6 +101,7 @@ class Session {
     std::vector<TensorRef> in, out;
   };
   std::vector<Step> steps_;
+  std::vector<float> scratch_;
   bool profiling_ = false;
   std::vector<double> node_ms_;
 };

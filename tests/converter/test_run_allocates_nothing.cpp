@@ -1,5 +1,5 @@
-// Session::run allocates nothing: every operator new in this test binary is counted, and a run
-// of a whole detector (AFPN-P2345-C3k2: Conv, Resize, Softmax, MatMul, Concat, Split, Slice,
+// Session::run allocates nothing, with either kernel set: every operator new in this test
+// binary is counted, and a run of a whole detector (AFPN-P2345-C3k2: Conv, Resize, Softmax, MatMul, Concat, Split, Slice,
 // Transpose, MaxPool, ...) at 2 threads, after a first run, must not call it once.
 #include <gtest/gtest.h>
 
@@ -29,7 +29,9 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 namespace irtrack {
 namespace {
 
-TEST(Session, RunAllocatesNothing) {
+// (Plain tests, not TEST_P: GCC 12 misreads the replaced new/delete pair inside gtest's
+// parameter registry as mismatched.)
+void expect_run_allocates_nothing(KernelSet kernels) {
   const std::string dir = std::string(IRTRACK_SOURCE_DIR) + "/tests/fixtures/models/yolo11t-afpn-v11-h32";
   Graph g;
   ASSERT_TRUE(convert_onnx_file(dir + "/model.onnx", &g, nullptr).ok());
@@ -38,6 +40,7 @@ TEST(Session, RunAllocatesNothing) {
   Session s;
   SessionOptions o;
   o.threads = 2;
+  o.kernels = kernels;  // fast: SIMD convolution, Winograd, softmax, pooling too
   ASSERT_TRUE(s.load_graph(std::move(g), o).ok());
   ASSERT_TRUE(s.set_input(0, DType::kFloat32, x.shape, x.data.data()).ok());
   ASSERT_TRUE(s.run().ok());
@@ -48,6 +51,9 @@ TEST(Session, RunAllocatesNothing) {
   EXPECT_EQ(during, 0) << "operator new calls inside run()";
   EXPECT_GT(before, 0);  // the counter does count (loading allocated)
 }
+
+TEST(Session, RunAllocatesNothingWithReferenceKernels) { expect_run_allocates_nothing(KernelSet::kReference); }
+TEST(Session, RunAllocatesNothingWithFastKernels) { expect_run_allocates_nothing(KernelSet::kFast); }
 
 }  // namespace
 }  // namespace irtrack

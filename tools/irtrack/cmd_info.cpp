@@ -69,6 +69,11 @@ int cmd_info(int argc, char** argv) {
   std::printf("  FLOPs per run: %lld (%.3f G; multiply-add = 2)\n", static_cast<long long>(s.flops()),
               static_cast<double>(s.flops()) * 1e-9);
   std::printf("  arena: %zu bytes peak (%zu without sharing)\n", s.arena_bytes(), s.memory_plan().unshared_bytes);
+  SessionOptions fast;
+  fast.kernels = KernelSet::kFast;
+  Session f;
+  if (f.load(args.positional[0], fast).ok())
+    std::printf("  fast kernels, 1 thread: %zu bytes of shared scratch\n", f.scratch_bytes());
   return 0;
 }
 
