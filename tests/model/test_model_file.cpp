@@ -151,6 +151,22 @@ TEST(ModelFile, DamagedFilesAreClearErrors) {
   EXPECT_FALSE(m.open("/nonexistent/model.irm").ok());
 }
 
+TEST(ModelFile, CountsLargerThanTheBytesLeftAreErrorsNotAllocations) {
+  // An empty graph: after the header come the tensor count (0), the node count, the input,
+  // output and metadata counts. A node count of 2^24 - 1 (under the format's cap) would ask
+  // for ~2 GB of nodes before the first read failed — what fuzzing found.
+  std::string img;
+  ASSERT_TRUE(serialize_model(Graph(), &img).ok());
+  ASSERT_TRUE(open_image(img).ok());
+  const uint32_t huge = 0x00FFFFFFu;
+  std::string bad = img;
+  std::memcpy(&bad[68], &huge, 4);
+  expect_error(reseal(bad), "node count");
+  bad = img;
+  std::memcpy(&bad[72], &huge, 4);
+  expect_error(reseal(bad), "graph inputs");
+}
+
 TEST(ModelFile, RejectsConstantsWhoseBytesDoNotMatchTheShape) {
   std::vector<float> w, b;
   Graph g = sample_graph(&w, &b);
