@@ -43,13 +43,15 @@ struct Layer {
   int64_t ic, h, w, oc, k, stride, pad, groups;
 };
 
-// Representative layers (640x512 input): the v8 head's 3x3 on P2, a P2 1x1, the v11 head's
-// depthwise 3x3, an AFPN 2x2 stride-2 and 4x4 stride-4 downsampling, a backbone 3x3 stride 2.
+// Representative layers (640x512 input): the v8 head's 3x3 on P2, P2 1x1s (AFPN 16->256 and the
+// v11 head's 256->256), the v11 head's depthwise 3x3, an AFPN 2x2 stride-2 and 4x4 stride-4
+// downsampling, a backbone 3x3 stride 2.
 const Layer kLayers[] = {
     {"head_v8_3x3_256_P2", 256, 128, 160, 256, 3, 1, 1, 1},
     {"head_v11_3x3_256to64_P2", 256, 128, 160, 64, 3, 1, 1, 1},
     {"head_3x3_64_P2", 64, 128, 160, 64, 3, 1, 1, 1},
     {"afpn_1x1_16to256_P2", 16, 128, 160, 256, 1, 1, 0, 1},
+    {"head_v11_1x1_256_P2", 256, 128, 160, 256, 1, 1, 0, 1},
     {"head_v11_dw3x3_256_P2", 256, 128, 160, 256, 3, 1, 1, 256},
     {"afpn_down2x2_32_P3", 16, 128, 160, 32, 2, 2, 0, 1},
     {"afpn_down4x4_64_P4", 16, 128, 160, 32, 4, 4, 0, 1},

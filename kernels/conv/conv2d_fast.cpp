@@ -39,7 +39,7 @@ int64_t conv2d_fast_panel_len(const Conv2dShape& s, int lanes) {
 
 int64_t conv2d_fast_scratch_floats(const Conv2dShape& s, int lanes) {
   const int64_t icg = s.ic / s.groups;
-  if (conv2d_is_pointwise(s)) return icg * 2 * lanes;  // the zero-padded tail block
+  if (conv2d_is_pointwise(s)) return icg * 3 * lanes;  // the zero-padded tail block (up to 3 vectors)
   const int64_t rows = conv2d_is_depthwise(s) ? 1 : icg;
   return rows * s.kh * s.stride_w * conv2d_fast_panel_len(s, lanes);
 }

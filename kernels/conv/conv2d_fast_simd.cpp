@@ -27,7 +27,7 @@ inline F activate(Activation act, const F& v) { return activate_simd<Arch>(act, 
 template <int NV>
 inline void store_block(F (&acc)[kMr][NV], const float* bias, int64_t oc0, int64_t valid, Activation act, float* y,
                         int64_t plane, int64_t count) {
-  alignas(64) float tmp[2 * 16];
+  alignas(64) float tmp[16];  // one vector at a time
   for (int64_t m = 0; m < valid; ++m) {
     float* dst = y + m * plane;
     for (int j = 0; j < NV; ++j) {
@@ -151,35 +151,43 @@ inline void pointwise_block(const float* w, const float* x, int64_t stride, int6
   }
 }
 
+// Pixels per 1x1 block: 3 vectors where 8 x 3 accumulators fit the registers (AVX-512's 32),
+// else 2 — fewer weight broadcasts per fma. The same per-output order either way.
+constexpr int kPwNv = kW >= 16 ? 3 : 2;
+
+template <int NV>
+inline void pointwise_store(const Conv2dFastArgs& a, const float* w, const float* src, int64_t stride, int64_t oc0,
+                            int64_t valid, float* y, int64_t plane, int64_t count) {
+  F acc[kMr][NV];
+  pointwise_block<NV>(w, src, stride, a.s.ic, acc);
+  store_block<NV>(acc, a.bias, oc0, valid, a.act, y, plane, count);
+}
+
 void pointwise(const Conv2dFastArgs& a, int64_t n, int64_t p_begin, int64_t p_end, float* tail) {
   const Conv2dShape& s = a.s;
+  constexpr int64_t kBlock = kPwNv * kW;
   const int64_t plane = s.oh * s.ow, nb = (s.oc + kMr - 1) / kMr;
   const float* x_img = a.x + n * s.ic * plane;
-  for (int64_t q = p_begin; q < p_end; q += 2 * kW) {
-    const int64_t count = std::min<int64_t>(2 * kW, p_end - q);
+  for (int64_t q = p_begin; q < p_end; q += kBlock) {
+    const int64_t count = std::min<int64_t>(kBlock, p_end - q);
     const float* src = x_img + q;
     int64_t stride = plane;
-    if (count < 2 * kW) {
+    if (count < kBlock) {
       // A partial block: its pixels copied, zero-padded, so no load reads past the tensor.
       for (int64_t c = 0; c < s.ic; ++c) {
-        std::fill(tail + c * 2 * kW, tail + (c + 1) * 2 * kW, 0.0f);
-        std::memcpy(tail + c * 2 * kW, x_img + c * plane + q, static_cast<size_t>(count) * sizeof(float));
+        std::fill(tail + c * kBlock, tail + (c + 1) * kBlock, 0.0f);
+        std::memcpy(tail + c * kBlock, x_img + c * plane + q, static_cast<size_t>(count) * sizeof(float));
       }
       src = tail;
-      stride = 2 * kW;
+      stride = kBlock;
     }
     for (int64_t b = 0; b < nb; ++b) {
       const int64_t oc0 = b * kMr, valid = std::min<int64_t>(kMr, s.oc - oc0);
+      const float* w = a.w + b * s.ic * kMr;
       float* y = a.y + (n * s.oc + oc0) * plane + q;
-      if (count > kW) {
-        F acc[kMr][2];
-        pointwise_block<2>(a.w + b * s.ic * kMr, src, stride, s.ic, acc);
-        store_block<2>(acc, a.bias, oc0, valid, a.act, y, plane, count);
-      } else {
-        F acc[kMr][1];
-        pointwise_block<1>(a.w + b * s.ic * kMr, src, stride, s.ic, acc);
-        store_block<1>(acc, a.bias, oc0, valid, a.act, y, plane, count);
-      }
+      if (count > 2 * kW) pointwise_store<kPwNv>(a, w, src, stride, oc0, valid, y, plane, count);
+      else if (count > kW) pointwise_store<2>(a, w, src, stride, oc0, valid, y, plane, count);
+      else pointwise_store<1>(a, w, src, stride, oc0, valid, y, plane, count);
     }
   }
 }
