@@ -130,7 +130,9 @@ class FastConvKernel : public OpKernel {
   }
 
  private:
-  static constexpr int64_t kPixelBlock = 256;  // pointwise work item (a multiple of 2 vectors)
+  // Pointwise work item: a multiple of every ISA's pixel block (2 or 3 vectors: 8, 16, 48), so
+  // only the plane's end takes the partial-block path.
+  static constexpr int64_t kPixelBlock = 192;
   ConvParams p_;
   const Conv2dFastTable* t_;
   bool depthwise_ = false, pointwise_ = false;
