@@ -86,21 +86,47 @@ class ConvKernel : public OpKernel {
   ConvParams p_;
 };
 
+// What the fast convolution kernels share: a slice of the session's scratch per thread, and
+// work items (image, row) split over the pool, consecutive items of one image run as one range.
+class ScratchConvKernel : public OpKernel {
+ public:
+  ScratchConvKernel(size_t floats_per_thread, int threads) : per_thread_(floats_per_thread), threads_(threads) {}
+  size_t scratch_floats() const override { return per_thread_ * static_cast<size_t>(threads_); }
+  void bind_scratch(float* scratch) override { scratch_ = scratch; }
+
+ protected:
+  // fn(image, first, last, scratch) over [0, images * per_image).
+  template <class Fn>
+  void run_ranges(ThreadPool* pool, int64_t images, int64_t per_image, int64_t flops, const Fn& fn) {
+    auto body = [&](size_t b, size_t e, int thread) {
+      float* scratch = scratch_ + static_cast<size_t>(thread % threads_) * per_thread_;
+      for (size_t item = b; item < e;) {
+        const int64_t img = static_cast<int64_t>(item) / per_image, first = static_cast<int64_t>(item) % per_image;
+        const int64_t last = std::min<int64_t>(per_image, first + static_cast<int64_t>(e - item));
+        fn(img, first, last, scratch);
+        item += static_cast<size_t>(last - first);
+      }
+    };
+    parallel_rows(pool, images * per_image, flops, body);
+  }
+
+ private:
+  size_t per_thread_;
+  int threads_;
+  float* scratch_ = nullptr;
+};
+
 // The SIMD kernels (kernels/conv/conv2d_fast.h), bit-identical to ConvKernel: weights packed
 // once here, one scratch panel per thread, work split over output rows (or pixel ranges of
 // a 1x1 convolution's flattened plane).
-class FastConvKernel : public OpKernel {
+class FastConvKernel : public ScratchConvKernel {
  public:
-  FastConvKernel(const ConvParams& p, const Conv2dFastTable* t, const float* w, int threads) : p_(p), t_(t) {
-    const Conv2dShape& s = p.s;
-    depthwise_ = conv2d_is_depthwise(s);
-    pointwise_ = conv2d_is_pointwise(s);
-    if (!depthwise_) packed_ = conv2d_pack_weights(s, w, t->mr);
-    scratch_floats_ = static_cast<size_t>(conv2d_fast_scratch_floats(s, t->lanes));
-    threads_ = threads;
+  FastConvKernel(const ConvParams& p, const Conv2dFastTable* t, const float* w, int threads)
+      : ScratchConvKernel(static_cast<size_t>(conv2d_fast_scratch_floats(p.s, t->lanes)), threads), p_(p), t_(t) {
+    depthwise_ = conv2d_is_depthwise(p.s);
+    pointwise_ = conv2d_is_pointwise(p.s);
+    if (!depthwise_) packed_ = conv2d_pack_weights(p.s, w, t->mr);
   }
-  size_t scratch_floats() const override { return scratch_floats_ * static_cast<size_t>(threads_); }
-  void bind_scratch(float* scratch) override { scratch_ = scratch; }
   Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t, ThreadPool* pool) override {
     Conv2dFastArgs a;
     a.s = p_.s;
@@ -112,20 +138,12 @@ class FastConvKernel : public OpKernel {
     a.panel_len = conv2d_fast_panel_len(p_.s, t_->lanes);
     const int64_t per_image = pointwise_ ? (p_.s.oh * p_.s.ow + kPixelBlock - 1) / kPixelBlock : p_.s.oh;
     const int64_t plane = p_.s.oh * p_.s.ow;
-    auto body = [&](size_t b, size_t e, int thread) {
-      float* scratch = scratch_ + static_cast<size_t>(thread % threads_) * scratch_floats_;
-      for (size_t item = b; item < e;) {
-        // Items are (image, row) or (image, pixel block); consecutive items of one image run
-        // as one range.
-        const int64_t img = static_cast<int64_t>(item) / per_image, first = static_cast<int64_t>(item) % per_image;
-        const int64_t last = std::min<int64_t>(per_image, first + static_cast<int64_t>(e - item));
-        if (pointwise_) t_->pointwise(a, img, first * kPixelBlock, std::min(last * kPixelBlock, plane), scratch);
-        else if (depthwise_) t_->depthwise_rows(a, img, first, last, scratch);
-        else t_->rows(a, img, first, last, scratch);
-        item += static_cast<size_t>(last - first);
-      }
-    };
-    parallel_rows(pool, p_.s.n * per_image, conv2d_flops(p_.s), body);
+    // Items are (image, row), or (image, pixel block) for 1x1.
+    run_ranges(pool, p_.s.n, per_image, conv2d_flops(p_.s), [&](int64_t img, int64_t first, int64_t last, float* scratch) {
+      if (pointwise_) t_->pointwise(a, img, first * kPixelBlock, std::min(last * kPixelBlock, plane), scratch);
+      else if (depthwise_) t_->depthwise_rows(a, img, first, last, scratch);
+      else t_->rows(a, img, first, last, scratch);
+    });
     return Status::Ok();
   }
 
@@ -137,24 +155,19 @@ class FastConvKernel : public OpKernel {
   const Conv2dFastTable* t_;
   bool depthwise_ = false, pointwise_ = false;
   std::vector<float> packed_;
-  float* scratch_ = nullptr;
-  size_t scratch_floats_ = 0;
-  int threads_ = 1;
 };
 
 // Winograd F(2x2, 3x3) (kernels/conv/winograd.h) for 3x3 stride-1 convolutions wide enough
 // for it to beat the direct kernel: 2.25x fewer multiplications, not the reference's bits
 // (within the tolerance tests/engine/test_winograd.cpp states). Work split over tile rows.
-class WinogradConvKernel : public OpKernel {
+class WinogradConvKernel : public ScratchConvKernel {
  public:
   static constexpr int kM = 2;
-  WinogradConvKernel(const ConvParams& p, const WinogradTable* t, const float* w, int threads) : p_(p), t_(t) {
-    packed_ = winograd_pack_weights(p.s, w, kM, t->mr);
-    scratch_floats_ = static_cast<size_t>(winograd_scratch_floats(p.s, kM, t->lanes, t->mr));
-    threads_ = threads;
-  }
-  size_t scratch_floats() const override { return scratch_floats_ * static_cast<size_t>(threads_); }
-  void bind_scratch(float* scratch) override { scratch_ = scratch; }
+  WinogradConvKernel(const ConvParams& p, const WinogradTable* t, const float* w, int threads)
+      : ScratchConvKernel(static_cast<size_t>(winograd_scratch_floats(p.s, kM, t->lanes, t->mr)), threads),
+        p_(p),
+        t_(t),
+        packed_(winograd_pack_weights(p.s, w, kM, t->mr)) {}
   Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t, ThreadPool* pool) override {
     WinogradArgs a;
     a.s = p_.s;
@@ -163,17 +176,8 @@ class WinogradConvKernel : public OpKernel {
     a.bias = n_in > 2 && in[2].data ? in[2].as<const float>() : nullptr;
     a.act = p_.act;
     a.y = out[0].as<float>();
-    const int64_t rows = winograd_tile_rows(p_.s, kM);
-    auto body = [&](size_t b, size_t e, int thread) {
-      float* scratch = scratch_ + static_cast<size_t>(thread % threads_) * scratch_floats_;
-      for (size_t item = b; item < e;) {
-        const int64_t img = static_cast<int64_t>(item) / rows, first = static_cast<int64_t>(item) % rows;
-        const int64_t last = std::min<int64_t>(rows, first + static_cast<int64_t>(e - item));
-        t_->rows_f2(a, img, first, last, scratch);
-        item += static_cast<size_t>(last - first);
-      }
-    };
-    parallel_rows(pool, p_.s.n * rows, conv2d_flops(p_.s), body);
+    run_ranges(pool, p_.s.n, winograd_tile_rows(p_.s, kM), conv2d_flops(p_.s),
+               [&](int64_t img, int64_t first, int64_t last, float* scratch) { t_->rows_f2(a, img, first, last, scratch); });
     return Status::Ok();
   }
 
@@ -181,9 +185,6 @@ class WinogradConvKernel : public OpKernel {
   ConvParams p_;
   const WinogradTable* t_;
   std::vector<float> packed_;
-  float* scratch_ = nullptr;
-  size_t scratch_floats_ = 0;
-  int threads_ = 1;
 };
 
 // Where Winograd wins over the direct kernel (bench_kernels): enough channels for its
