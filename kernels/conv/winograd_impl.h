@@ -50,6 +50,30 @@ inline void transform_1d(const typename Ops::V* in, int in_stride, typename Ops:
   }
 }
 
+// Splits kPhase * M consecutive floats into M phase rows: ph[q * kPhase + l] = src[l * M + q].
+template <int M, int kPhase>
+inline void split_phases(const float* src, float* ph) {
+  for (int q = 0; q < M; ++q) {
+    float* out = ph + q * kPhase;
+    const float* in = src + q;
+    for (int l = 0; l < kPhase; ++l) out[l] = in[l * M];
+  }
+}
+
+// Prefetches the columns [x0, x0 + cols) of the A input rows from iy0 that lie inside the image.
+constexpr int64_t kPrefetchAhead = 2;
+template <int A, int Cols>
+inline void prefetch_rows(const float* plane, const Conv2dShape& s, int64_t iy0, int64_t x0) {
+  const int64_t lo = std::max<int64_t>(x0, 0), hi = std::min<int64_t>(x0 + Cols, s.iw);
+  for (int r = 0; r < A; ++r) {
+    const int64_t iy = iy0 + r;
+    if (iy < 0 || iy >= s.ih || lo >= hi) continue;
+    const float* row = plane + iy * s.iw;
+    for (int64_t x = lo; x < hi; x += 16) __builtin_prefetch(row + x);
+    __builtin_prefetch(row + hi - 1);
+  }
+}
+
 // One register block of the products: MR output channels x NV vectors of tiles, K = ic in
 // order (NV a template parameter so the accumulators stay in registers).
 template <class Ops, int MR, int NV, int TB>
@@ -82,8 +106,8 @@ template <class Ops, int M>
 void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch) {
   using V = typename Ops::V;
   constexpr int A = M + 2, P = A * A, W = Ops::kWidth, NV = 2, TB = NV * W, MR = Ops::kMr;
-  constexpr int kLine = TB * M + A;   // input columns one row of a tile block reads
   constexpr int kPhase = TB + 2;      // floats per phase row (j / M <= 1 past the block)
+  constexpr int kLine = kPhase * M;   // input columns split per row (>= TB * M + A read)
   const Conv2dShape& s = g.s;
   const int64_t tw = (s.ow + M - 1) / M, nb = (s.oc + MR - 1) / MR, ocp = nb * MR;
   const float* x_img = g.x + n * s.ic * s.ih * s.iw;
@@ -96,9 +120,14 @@ void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t t
       const int64_t cnt = std::min<int64_t>(TB, tw - t0);
       const int nv = cnt > W ? 2 : 1;
       const int64_t x0 = t0 * M - s.pad_left;  // input column of line[0]
+      // Every column the block splits lies inside the row.
+      const bool interior = x0 >= 0 && x0 + kLine <= s.iw;
       // (1) Input transform of every channel.
       for (int64_t c = 0; c < s.ic; ++c) {
         const float* xc = x_img + c * s.ih * s.iw;
+        // The rows of a channel a few ahead: channels are a plane apart, too far for the
+        // hardware prefetcher to follow.
+        if (c + kPrefetchAhead < s.ic) prefetch_rows<A, kLine>(xc + kPrefetchAhead * s.ih * s.iw, s, ty * M - s.pad_top, x0);
         for (int r = 0; r < A; ++r) {
           const int64_t iy = ty * M + r - s.pad_top;
           float* ph = phase + r * M * kPhase;
@@ -107,15 +136,21 @@ void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t t
             continue;
           }
           const float* row = xc + iy * s.iw;
-          for (int k = 0; k < kLine; ++k) {
-            const int64_t ix = x0 + k;
-            line[k] = (ix >= 0 && ix < s.iw) ? row[ix] : 0.0f;
-          }
           // Phase q holds columns q, q + M, q + 2M, ... of the line (tile l's column j is
           // phase j % M, index l + j / M); tiles past cnt read zeros or the next tiles —
-          // their results are never stored.
-          for (int q = 0; q < M; ++q)
-            for (int l = 0; l < kPhase; ++l) ph[q * kPhase + l] = (l * M + q < kLine) ? line[l * M + q] : 0.0f;
+          // their results are never stored. Blocks wholly inside the row split it directly
+          // (branch-free strided copies the compiler vectorises); edge blocks go through a
+          // zero-padded copy of the line.
+          const float* src = line;
+          if (interior) {
+            src = row + x0;
+          } else {
+            const int64_t lo = std::clamp<int64_t>(-x0, 0, kLine), hi = std::clamp<int64_t>(s.iw - x0, lo, kLine);
+            std::fill(line, line + lo, 0.0f);
+            std::copy(row + (x0 + lo), row + (x0 + hi), line + lo);
+            std::fill(line + hi, line + kLine, 0.0f);
+          }
+          split_phases<M, kPhase>(src, ph);
         }
         for (int v = 0; v < nv; ++v) {
           V d[P], t[P], out[P];
@@ -157,7 +192,12 @@ void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t t
             }
             float* dst = yo + (ty * M + i) * s.ow + first_tile * M;
             const int64_t pixels = std::min<int64_t>(tiles * M, s.ow - first_tile * M);
-            for (int64_t p = 0; p < pixels; ++p) dst[p] = lanes[p % M][p / M];
+            if (pixels == W * M) {  // full block: fixed trip counts, a vectorisable interleave
+              for (int l = 0; l < W; ++l)
+                for (int j = 0; j < M; ++j) dst[l * M + j] = lanes[j][l];
+            } else {
+              for (int64_t p = 0; p < pixels; ++p) dst[p] = lanes[p % M][p / M];
+            }
           }
         }
       }

@@ -75,7 +75,7 @@ std::vector<float> winograd_pack_weights(const Conv2dShape& s, const float* w, i
 int64_t winograd_scratch_floats(const Conv2dShape& s, int m, int lanes, int mr) {
   // vbuf [P][ic][TB] + mbuf [P][oc padded to mr][TB] + line + phase rows (winograd_impl.h).
   const int64_t a = m + 2, p = a * a, tb = 2 * lanes, ocp = (s.oc + mr - 1) / mr * mr;
-  return p * s.ic * tb + p * ocp * tb + (tb * m + a) + a * m * (tb + 2);
+  return p * s.ic * tb + p * ocp * tb + (tb + 2) * m + a * m * (tb + 2);
 }
 
 }  // namespace irtrack

@@ -1,7 +1,8 @@
 // Winograd F(2x2, 3x3) and F(4x4, 3x3): every SIMD table bit-identical to the scalar reference
 // of the same algorithm (all ISAs here), and both within a stated tolerance of direct
 // convolution: max |winograd - direct| <= 1e-5 (F2) / 2e-4 (F4) times rms(direct output).
-// Shapes: odd and tiny planes (1x1 up to 17x33), widths around the vector width, channel
+// Shapes: odd and tiny planes (1x1 up to 17x33), rows wide enough for tile blocks wholly
+// inside the image (the branch-free input split) on every vector width, widths around the vector width, channel
 // counts that are not multiples of the register block, paddings 0, 1, 2, every activation.
 #include <gtest/gtest.h>
 
@@ -46,7 +47,8 @@ TEST(Winograd, SimdMatchesItsReferenceAndDirectConvolutionWithinTolerance) {
   uint32_t seed = 1;
   struct Case { int64_t ic, oc, h, w, pad; };
   const Case cases[] = {{1, 1, 1, 1, 1}, {3, 5, 2, 3, 1}, {5, 9, 5, 8, 1}, {16, 17, 8, 17, 1},
-                        {4, 7, 17, 33, 1}, {6, 4, 9, 15, 0}, {3, 8, 7, 16, 2}, {8, 16, 12, 32, 1}};
+                        {4, 7, 17, 33, 1}, {6, 4, 9, 15, 0}, {3, 8, 7, 16, 2}, {8, 16, 12, 32, 1},
+                        {8, 12, 6, 150, 1}, {5, 9, 4, 141, 0}};
   for (const Case& c : cases)
     for (int m : {2, 4})
       for (Activation act : {Activation::kNone, Activation::kSilu}) {
