@@ -24,4 +24,6 @@ set_target_properties(bench_engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT
 add_executable(bench_kernels bench_kernels.cpp)
 irtrack_add_isa_variants(bench_kernels fma_peak_simd.cpp)
 target_link_libraries(bench_kernels PRIVATE irtrack_kernels benchmark::benchmark)
+target_compile_definitions(bench_kernels PRIVATE IRTRACK_LAYER_SHAPES_CSV="${PROJECT_SOURCE_DIR}/bench/layer_shapes.csv")
+target_include_directories(bench_kernels PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(bench_kernels PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

@@ -1,10 +1,22 @@
 // Kernel benchmarks: the machine's fp32 FMA peak (one core, independent FMA chains in
-// registers, per ISA) and the convolution kernels on layer shapes of the reference detectors
-// (n-scale AFPN-P2345-C3k2 at 640x512, read off `irtrack infer --dump-all` of
-// bench/models/*.irm), reference and fast, with GFLOP/s and the share of the measured peak.
+// registers, per ISA) and the convolution kernels on every distinct layer shape of the three
+// reference detectors (n-scale AFPN-P2345-C3k2 at 640x512), as `irtrack layers` dumped them
+// into bench/layer_shapes.csv (bench/dump_layer_shapes.sh; IRTRACK_LAYER_SHAPES overrides the
+// path). Each shape runs the kernel the engine picks for it (the CSV's kernel column), and 3x3
+// stride-1 shapes also the alternatives (direct, Winograd F2 and F4), with GFLOP/s and peak%,
+// the share of the FMA peak measured in this process. At the end, per model: the sum of its
+// layers' times (one thread) and their FLOP-weighted share of the peak.
+// IRTRACK_BENCH_REFERENCE=1 adds one timed run of the scalar reference per shape (slow).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -12,6 +24,7 @@
 #include "kernels/conv/conv2d_fast.h"
 #include "kernels/conv/conv2d_reference.h"
 #include "kernels/conv/winograd.h"
+#include "bench/peer_ratio_reporter.h"
 
 namespace irtrack {
 
@@ -38,107 +51,218 @@ void BM_FmaPeak(benchmark::State& state, double (*run)(int64_t, float*)) {
   state.counters["GFLOP/s"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-struct Layer {
-  const char* name;
-  int64_t ic, h, w, oc, k, stride, pad, groups;
-};
-
-// Representative layers (640x512 input): the v8 head's 3x3 on P2, P2 1x1s (AFPN 16->256 and the
-// v11 head's 256->256), the v11 head's depthwise 3x3, an AFPN 2x2 stride-2 and 4x4 stride-4
-// downsampling, a backbone 3x3 stride 2.
-const Layer kLayers[] = {
-    {"head_v8_3x3_256_P2", 256, 128, 160, 256, 3, 1, 1, 1},
-    {"head_v11_3x3_256to64_P2", 256, 128, 160, 64, 3, 1, 1, 1},
-    {"head_3x3_64_P2", 64, 128, 160, 64, 3, 1, 1, 1},
-    {"afpn_1x1_16to256_P2", 16, 128, 160, 256, 1, 1, 0, 1},
-    {"head_v11_1x1_256_P2", 256, 128, 160, 256, 1, 1, 0, 1},
-    {"head_v11_dw3x3_256_P2", 256, 128, 160, 256, 3, 1, 1, 256},
-    {"afpn_down2x2_32_P3", 16, 128, 160, 32, 2, 2, 0, 1},
-    {"afpn_down4x4_64_P4", 16, 128, 160, 32, 4, 4, 0, 1},
-    {"backbone_3x3s2_32to64", 32, 128, 160, 64, 3, 2, 1, 1},
-};
-
-Conv2dShape shape_of(const Layer& l) {
+// One distinct layer shape of bench/layer_shapes.csv and where it occurs.
+struct LayerShape {
   Conv2dShape s;
-  s.ic = l.ic; s.ih = l.h; s.iw = l.w; s.oc = l.oc; s.kh = s.kw = l.k; s.stride_h = s.stride_w = l.stride;
-  s.pad_top = s.pad_left = l.pad; s.groups = l.groups;
-  s.oh = conv_out_size(l.h, l.k, l.stride, l.pad, l.pad, 1);
-  s.ow = conv_out_size(l.w, l.k, l.stride, l.pad, l.pad, 1);
-  return s;
+  Activation act = Activation::kNone;
+  std::string path;                     // the kernel the engine picked when the file was dumped
+  std::map<std::string, int> per_model;  // model -> layers of this shape
+  std::string name;                     // benchmark name stem
+};
+
+Activation parse_act(const std::string& a, bool* ok) {
+  *ok = true;
+  if (a == "silu") return Activation::kSilu;
+  if (a == "sigmoid") return Activation::kSigmoid;
+  *ok = a == "none";
+  return Activation::kNone;
 }
 
-void BM_Conv(benchmark::State& state, const Layer& l, bool fast) {
-  const Conv2dShape s = shape_of(l);
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  std::vector<float> x(static_cast<size_t>(s.ic * s.ih * s.iw)), w(static_cast<size_t>(s.oc * (s.ic / s.groups) * s.kh * s.kw)),
-      b(static_cast<size_t>(s.oc)), y(static_cast<size_t>(s.oc * s.oh * s.ow));
-  for (auto& v : x) v = u(rng);
-  for (auto& v : w) v = u(rng);
-  for (auto& v : b) v = u(rng);
+// Reads the CSV `irtrack layers` writes; false (with a message naming the line) on a bad file.
+bool read_layer_shapes(const std::string& path, std::vector<LayerShape>* out, std::string* err) {
+  std::ifstream f(path);
+  if (!f) {
+    *err = path + ": cannot open (generate it with bash bench/dump_layer_shapes.sh)";
+    return false;
+  }
+  std::string line;
+  std::getline(f, line);
+  if (line.rfind("model,node,n,ic,", 0) != 0) {
+    *err = path + ": not an `irtrack layers` CSV (header '" + line + "')";
+    return false;
+  }
+  std::map<std::string, size_t> index;
+  for (int no = 2; std::getline(f, line); ++no) {
+    if (line.empty()) continue;
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
+    if (c.size() != 22) {
+      *err = path + ":" + std::to_string(no) + ": expected 22 columns, found " + std::to_string(c.size());
+      return false;
+    }
+    int64_t v[16];
+    for (int i = 0; i < 16; ++i) {
+      char* end = nullptr;
+      v[i] = std::strtoll(c[static_cast<size_t>(2 + i)].c_str(), &end, 10);
+      if (end == c[static_cast<size_t>(2 + i)].c_str() || *end || v[i] < 0 || v[i] > (1 << 20)) {
+        *err = path + ":" + std::to_string(no) + ": column " + std::to_string(3 + i) + " is not a size";
+        return false;
+      }
+    }
+    LayerShape l;
+    Conv2dShape& s = l.s;
+    s.n = v[0]; s.ic = v[1]; s.ih = v[2]; s.iw = v[3]; s.oc = v[4]; s.oh = v[5]; s.ow = v[6];
+    s.kh = v[7]; s.kw = v[8]; s.stride_h = v[9]; s.stride_w = v[10]; s.dil_h = v[11]; s.dil_w = v[12];
+    s.pad_top = v[13]; s.pad_left = v[14]; s.groups = v[15];
+    bool ok = true;
+    l.act = parse_act(c[18], &ok);
+    if (!ok || s.n < 1 || s.ic < 1 || s.oc < 1 || s.groups < 1 || s.ic % s.groups || s.oc % s.groups || s.kh < 1 ||
+        s.kw < 1 || s.stride_h < 1 || s.stride_w < 1 || s.dil_h < 1 || s.dil_w < 1 || s.oh < 1 || s.ow < 1 ||
+        s.n * s.ic * s.ih * s.iw > (int64_t(1) << 28) || s.n * s.oc * s.oh * s.ow > (int64_t(1) << 28)) {
+      *err = path + ":" + std::to_string(no) + ": inconsistent or oversized layer (activation, channels, sizes)";
+      return false;
+    }
+    l.path = c[21];
+    char key[256];
+    std::snprintf(key, sizeof key, "%lldx%lldx%lld-%lld_k%lldx%llds%lldg%lld_p%lld_%s", static_cast<long long>(s.ic),
+                  static_cast<long long>(s.ih), static_cast<long long>(s.iw), static_cast<long long>(s.oc),
+                  static_cast<long long>(s.kh), static_cast<long long>(s.kw), static_cast<long long>(s.stride_h),
+                  static_cast<long long>(s.groups), static_cast<long long>(s.pad_top), c[18].c_str());
+    auto it = index.find(key);
+    if (it == index.end()) {
+      l.name = key;
+      it = index.emplace(key, out->size()).first;
+      out->push_back(l);
+    }
+    ++(*out)[it->second].per_model[c[0]];
+  }
+  return true;
+}
+
+// The measured FMA peak of the active ISA in GFLOP/s (best of a few short runs), 0 if unknown.
+double measured_peak_gflops() {
+  double (*run)(int64_t, float*) = nullptr;
+#ifdef IRTRACK_HAVE_ISA_AVX512
+  if (!run && active_isa() == Isa::kAvx512) run = fma_peak_run_avx512;
+#endif
+#ifdef IRTRACK_HAVE_ISA_AVX2
+  if (!run && active_isa() == Isa::kAvx2) run = fma_peak_run_avx2;
+#endif
+#ifdef IRTRACK_HAVE_ISA_NEON
+  if (!run && active_isa() == Isa::kNeon) run = fma_peak_run_neon;
+#endif
+  if (!run) return 0;
+  float sink = 0;
+  double best = 0;
+  for (int i = 0; i < 20; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double flops = run(int64_t(1) << 18, &sink);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    best = std::max(best, flops / dt * 1e-9);
+  }
+  benchmark::DoNotOptimize(sink);
+  return best;
+}
+
+double g_peak_gflops = 0;
+
+// GFLOP/s (direct-convolution FLOPs, also for Winograd, which does fewer) and peak%, the
+// share of the measured FMA peak, from the loop's own clock (`seconds` over all iterations).
+void set_rate_counters(benchmark::State& state, const Conv2dShape& s, double seconds) {
+  const double gflop = static_cast<double>(conv2d_flops(s)) * 1e-9;
+  state.counters["GFLOP/s"] = benchmark::Counter(gflop, benchmark::Counter::kIsIterationInvariantRate);
+  if (g_peak_gflops > 0 && seconds > 0)
+    state.counters["peak%"] = 100.0 * gflop * static_cast<double>(state.iterations()) / seconds / g_peak_gflops;
+}
+
+// Wall time of the benchmark loop body, summed (for peak%).
+class LoopClock {
+ public:
+  void start() { t0_ = std::chrono::steady_clock::now(); }
+  void stop() { total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  double seconds() const { return total_; }
+
+ private:
+  std::chrono::steady_clock::time_point t0_;
+  double total_ = 0;
+};
+
+struct ConvData {
+  std::vector<float> x, w, b, y;
+  explicit ConvData(const Conv2dShape& s) {
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    x.resize(static_cast<size_t>(s.n * s.ic * s.ih * s.iw));
+    w.resize(static_cast<size_t>(s.oc * (s.ic / s.groups) * s.kh * s.kw));
+    b.resize(static_cast<size_t>(s.oc));
+    y.resize(static_cast<size_t>(s.n * s.oc * s.oh * s.ow));
+    for (auto& v : x) v = u(rng);
+    for (auto& v : w) v = u(rng);
+    for (auto& v : b) v = u(rng);
+  }
+};
+
+// The direct / pointwise / depthwise fast kernels, or (fast = false) the scalar reference.
+void BM_Conv(benchmark::State& state, const LayerShape& l, bool fast) {
+  const Conv2dShape& s = l.s;
+  ConvData d(s);
   const Conv2dFastTable* t = fast ? conv2d_fast_table(active_isa()) : nullptr;
-  if (fast && !t) {
-    state.SkipWithError("no fast convolution on this ISA");
+  if (fast && (!t || !conv2d_fast_supported(s))) {
+    state.SkipWithError("no fast convolution for this ISA or shape");
     return;
   }
   Conv2dFastArgs a;
   std::vector<float> packed, scratch;
   if (t) {
     a.s = s;
-    a.x = x.data();
-    packed = conv2d_is_depthwise(s) ? w : conv2d_pack_weights(s, w.data(), t->mr);
+    a.x = d.x.data();
+    packed = conv2d_is_depthwise(s) ? d.w : conv2d_pack_weights(s, d.w.data(), t->mr);
     a.w = packed.data();
-    a.bias = b.data();
-    a.act = Activation::kSilu;
-    a.y = y.data();
+    a.bias = d.b.data();
+    a.act = l.act;
+    a.y = d.y.data();
     a.panel_len = conv2d_fast_panel_len(s, t->lanes);
     scratch.resize(static_cast<size_t>(conv2d_fast_scratch_floats(s, t->lanes)));
   }
+  LoopClock clock;
   for (auto _ : state) {
-    if (!t) conv2d_reference(s, x.data(), w.data(), b.data(), Activation::kSilu, y.data(), 0, s.oc);
-    else if (conv2d_is_pointwise(s)) t->pointwise(a, 0, 0, s.oh * s.ow, scratch.data());
-    else if (conv2d_is_depthwise(s)) t->depthwise_rows(a, 0, 0, s.oh, scratch.data());
-    else t->rows(a, 0, 0, s.oh, scratch.data());
-    benchmark::DoNotOptimize(y.data());
+    clock.start();
+    for (int64_t n = 0; n < s.n; ++n) {
+      if (!t) conv2d_reference(s, d.x.data(), d.w.data(), d.b.data(), l.act, d.y.data(), n * s.oc, (n + 1) * s.oc);
+      else if (conv2d_is_pointwise(s)) t->pointwise(a, n, 0, s.oh * s.ow, scratch.data());
+      else if (conv2d_is_depthwise(s)) t->depthwise_rows(a, n, 0, s.oh, scratch.data());
+      else t->rows(a, n, 0, s.oh, scratch.data());
+    }
+    benchmark::DoNotOptimize(d.y.data());
+    clock.stop();
   }
-  state.counters["GFLOP/s"] = benchmark::Counter(static_cast<double>(conv2d_flops(s)) * 1e-9,
-                                                 benchmark::Counter::kIsIterationInvariantRate);
+  set_rate_counters(state, s, clock.seconds());
   state.SetLabel(std::string(fast ? t->isa : "reference"));
 }
 
-// Winograd on the same layer shapes (3x3 stride 1 only); GFLOP/s counts the direct
-// convolution's FLOPs, so it compares with the direct kernel's time.
-void BM_Winograd(benchmark::State& state, const Layer& l, int m) {
-  const Conv2dShape s = shape_of(l);
+// Winograd F(m x m, 3 x 3); its GFLOP/s count the direct convolution's FLOPs.
+void BM_Winograd(benchmark::State& state, const LayerShape& l, int m) {
+  const Conv2dShape& s = l.s;
   const WinogradTable* t = winograd_fast_table(active_isa());
   if (!t || !winograd_applicable(s)) {
     state.SkipWithError("no Winograd for this ISA or shape");
     return;
   }
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  std::vector<float> x(static_cast<size_t>(s.ic * s.ih * s.iw)), w(static_cast<size_t>(s.oc * s.ic * 9)),
-      b(static_cast<size_t>(s.oc)), y(static_cast<size_t>(s.oc * s.oh * s.ow));
-  for (auto& v : x) v = u(rng);
-  for (auto& v : w) v = u(rng);
-  for (auto& v : b) v = u(rng);
-  const std::vector<float> packed = winograd_pack_weights(s, w.data(), m, t->mr);
+  ConvData d(s);
+  const std::vector<float> packed = winograd_pack_weights(s, d.w.data(), m, t->mr);
   std::vector<float> scratch(static_cast<size_t>(winograd_scratch_floats(s, m, t->lanes, t->mr)));
   WinogradArgs a;
   a.s = s;
-  a.x = x.data();
+  a.x = d.x.data();
   a.u = packed.data();
-  a.bias = b.data();
-  a.act = Activation::kSilu;
-  a.y = y.data();
+  a.bias = d.b.data();
+  a.act = l.act;
+  a.y = d.y.data();
+  LoopClock clock;
   for (auto _ : state) {
-    (m == 2 ? t->rows_f2 : t->rows_f4)(a, 0, 0, winograd_tile_rows(s, m), scratch.data());
-    benchmark::DoNotOptimize(y.data());
+    clock.start();
+    for (int64_t n = 0; n < s.n; ++n) (m == 2 ? t->rows_f2 : t->rows_f4)(a, n, 0, winograd_tile_rows(s, m), scratch.data());
+    benchmark::DoNotOptimize(d.y.data());
+    clock.stop();
   }
-  state.counters["GFLOP/s"] = benchmark::Counter(static_cast<double>(conv2d_flops(s)) * 1e-9,
-                                                 benchmark::Counter::kIsIterationInvariantRate);
+  set_rate_counters(state, s, clock.seconds());
   state.SetLabel(t->isa);
 }
+
+std::vector<LayerShape> g_layers;
+
+std::string bench_name(const LayerShape& l, const char* variant) { return "layer/" + l.name + "/" + variant; }
 
 void register_all() {
 #ifdef IRTRACK_HAVE_ISA_AVX512
@@ -152,16 +276,54 @@ void register_all() {
 #ifdef IRTRACK_HAVE_ISA_NEON
   benchmark::RegisterBenchmark("fma_peak/neon", [](benchmark::State& s) { BM_FmaPeak(s, fma_peak_run_neon); });
 #endif
-  for (const Layer& l : kLayers) {
-    benchmark::RegisterBenchmark((std::string("conv/") + l.name + "/fast").c_str(),
-                                 [&l](benchmark::State& s) { BM_Conv(s, l, true); })->Unit(benchmark::kMillisecond);
-    if (l.k == 3 && l.stride == 1 && l.groups == 1)
-      for (int m : {2, 4})
-        benchmark::RegisterBenchmark((std::string("conv/") + l.name + "/winograd_f" + std::to_string(m)).c_str(),
-                                     [&l, m](benchmark::State& s) { BM_Winograd(s, l, m); })->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark((std::string("conv/") + l.name + "/reference").c_str(),
-                                 [&l](benchmark::State& s) { BM_Conv(s, l, false); })
-        ->Unit(benchmark::kMillisecond)->Iterations(1);
+  const char* ref_env = std::getenv("IRTRACK_BENCH_REFERENCE");
+  const bool with_reference = ref_env && std::string(ref_env) == "1";
+  for (const LayerShape& l : g_layers) {
+    const auto add = [&l](const char* variant, auto fn) {
+      return benchmark::RegisterBenchmark(bench_name(l, variant).c_str(), [&l, fn](benchmark::State& s) { fn(s, l); })
+          ->Unit(benchmark::kMicrosecond);
+    };
+    const auto direct = [](benchmark::State& s, const LayerShape& x) { BM_Conv(s, x, true); };
+    const auto f2 = [](benchmark::State& s, const LayerShape& x) { BM_Winograd(s, x, 2); };
+    const auto f4 = [](benchmark::State& s, const LayerShape& x) { BM_Winograd(s, x, 4); };
+    const bool three = l.s.kh == 3 && l.s.kw == 3 && l.s.stride_h == 1 && l.s.stride_w == 1 && l.s.groups == 1;
+    const bool wino = l.path == "winograd_f2";
+    // The engine's path first ("fast"), then the alternatives a 3x3 stride-1 layer has.
+    if (wino) add("fast", f2);
+    else add("fast", direct);
+    if (three) {
+      if (wino) add("direct", direct);
+      else add("winograd_f2", f2);
+      add("winograd_f4", f4);
+    }
+    if (with_reference) add("reference", [](benchmark::State& s, const LayerShape& x) { BM_Conv(s, x, false); })->Iterations(1);
+  }
+}
+
+// Per model: its layers' times summed (each shape's "fast" median or single run x its count).
+void print_model_totals(const bench::PeerRatioReporter& r) {
+  std::map<std::string, std::pair<double, double>> totals;  // model -> (ms, GFLOP)
+  std::map<std::string, bool> complete;
+  for (const LayerShape& l : g_layers) {
+    const double ms = r.ms(bench_name(l, "fast"));
+    for (const auto& kv : l.per_model) {
+      if (!complete.count(kv.first)) complete[kv.first] = true;
+      if (ms < 0) {
+        complete[kv.first] = false;
+        continue;
+      }
+      totals[kv.first].first += ms * kv.second;
+      totals[kv.first].second += static_cast<double>(conv2d_flops(l.s)) * 1e-9 * kv.second;
+    }
+  }
+  std::printf("\nconvolution layers per model, summed (one thread, %s, measured peak %.1f GFLOP/s;\n"
+              "direct-convolution FLOPs, so Winograd layers can exceed the peak):\n",
+              isa_name(active_isa()), g_peak_gflops);
+  for (const auto& kv : totals) {
+    const double gflops = kv.second.second / (kv.second.first * 1e-3);
+    std::printf("  %-10s %8.2f ms for %.2f GFLOP: %.1f GFLOP/s, %.0f%% of peak%s\n", kv.first.c_str(), kv.second.first,
+                kv.second.second, gflops, g_peak_gflops > 0 ? 100.0 * gflops / g_peak_gflops : 0.0,
+                complete[kv.first] ? "" : " (some layers not run: filtered out)");
   }
 }
 
@@ -169,10 +331,20 @@ void register_all() {
 }  // namespace irtrack
 
 int main(int argc, char** argv) {
+  const char* env = std::getenv("IRTRACK_LAYER_SHAPES");
+  const std::string path = env && *env ? env : IRTRACK_LAYER_SHAPES_CSV;
+  std::string err;
+  if (!irtrack::read_layer_shapes(path, &irtrack::g_layers, &err)) {
+    std::fprintf(stderr, "bench_kernels: %s\n", err.c_str());
+    return 1;
+  }
+  irtrack::g_peak_gflops = irtrack::measured_peak_gflops();
   irtrack::register_all();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
+  irtrack::bench::PeerRatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  irtrack::print_model_totals(reporter);
   benchmark::Shutdown();
   return 0;
 }

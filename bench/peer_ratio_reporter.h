@@ -24,6 +24,11 @@ class PeerRatioReporter : public benchmark::ConsoleReporter {
       ms_[name] = r.GetAdjustedRealTime() * unit_to_ms(r.time_unit);
     }
   }
+  // The remembered time of a benchmark in ms, or -1 if it did not run.
+  double ms(const std::string& name) const {
+    const auto it = ms_.find(name);
+    return it == ms_.end() ? -1.0 : it->second;
+  }
   // Prints "label: ours A ms, peer B ms -> B/A x" for each (ours, peer) pair that ran.
   void print_ratios(const std::vector<std::pair<std::string, std::string>>& pairs, const char* label) const {
     for (const auto& p : pairs) {

@@ -6,6 +6,7 @@ add_executable(irtrack
   irtrack/cmd_compare.cpp
   irtrack/cmd_info.cpp
   irtrack/cmd_infer.cpp
+  irtrack/cmd_layers.cpp
   irtrack/cmd_detect.cpp
 )
 target_link_libraries(irtrack PRIVATE irtrack_formats)

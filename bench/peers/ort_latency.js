@@ -1,6 +1,9 @@
 #!/usr/bin/env node
 // ONNX Runtime CPU latency of an ONNX model: warm-up, then N timed runs of session.run on a
-// seeded random input; prints one JSON line {model, threads, min_ms, median_ms, runs}.
+// seeded random input; prints one JSON line {model, threads, min_ms, median_ms, runs,
+// rss_growth_mb}: rss_growth_mb is the process's peak resident memory at the end minus its
+// resident memory just before the session was created (the input already allocated), i.e.
+// what loading and running the model added.
 //   node bench/peers/ort_latency.js MODEL.onnx --threads 2 --runs 10 --shape 1,3,512,640
 // Intra-op threads as given, inter-op 1, sequential execution, all graph optimisations.
 'use strict';
@@ -20,14 +23,15 @@ async function main() {
   const threads = parseInt(arg('--threads', '1'), 10);
   const runs = parseInt(arg('--runs', '10'), 10);
   const shape = arg('--shape', '1,3,512,640').split(',').map(Number);
-  const session = await ort.InferenceSession.create(model, {
-    intraOpNumThreads: threads, interOpNumThreads: 1, executionMode: 'sequential',
-    graphOptimizationLevel: 'all',
-  });
   const n = shape.reduce((a, b) => a * b, 1);
   const data = new Float32Array(n);
   let s = 1;
   for (let i = 0; i < n; ++i) { s = (s * 1103515245 + 12345) % 2147483648; data[i] = s / 2147483648; }
+  const rss_before = process.memoryUsage().rss;
+  const session = await ort.InferenceSession.create(model, {
+    intraOpNumThreads: threads, interOpNumThreads: 1, executionMode: 'sequential',
+    graphOptimizationLevel: 'all',
+  });
   const feeds = { [session.inputNames[0]]: new ort.Tensor('float32', data, shape) };
   await session.run(feeds);  // warm-up
   const times = [];
@@ -37,8 +41,9 @@ async function main() {
     times.push(Number(process.hrtime.bigint() - t0) / 1e6);
   }
   times.sort((a, b) => a - b);
+  const peak_rss = process.resourceUsage().maxRSS * 1024;  // kilobytes
   console.log(JSON.stringify({ model, threads, min_ms: times[0], median_ms: times[Math.floor(runs / 2)], runs,
-                               rss_mb: process.memoryUsage().rss / 1048576 }));
+                               rss_growth_mb: (peak_rss - rss_before) / 1048576 }));
 }
 
 main().catch((e) => { console.error('ort_latency: ' + e.message); process.exit(1); });

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "engine/ops/conv_layers.h"
 #include "engine/ops/op_defs.h"
 #include "engine/ops/op_support.h"
 #include "engine/ops/window_geometry.h"
@@ -191,24 +192,38 @@ class WinogradConvKernel : public ScratchConvKernel {
 // products to dominate its transforms.
 bool winograd_wins(const Conv2dShape& s) { return winograd_applicable(s) && s.ic >= 32 && s.oc >= 32; }
 
+// The one place the kernel for a layer is chosen (create_conv and conv_layers).
+ConvPath choose_path(const ConvParams& p, const TensorInfo* w, const KernelOptions& k) {
+  if (k.set != KernelSet::kFast) return ConvPath::kReference;
+  // The fast paths need constant weights to pack (a weight computed at run time stays on the
+  // reference path) and a shape they take.
+  if (w->kind != TensorKind::kConstant || !w->data) return ConvPath::kReference;
+  if (k.winograd && winograd_fast_table(active_isa()) && winograd_wins(p.s)) return ConvPath::kWinogradF2;
+  if (!conv2d_fast_table(active_isa()) || !conv2d_fast_supported(p.s)) return ConvPath::kReference;
+  if (conv2d_is_pointwise(p.s)) return ConvPath::kPointwise;
+  if (conv2d_is_depthwise(p.s)) return ConvPath::kDepthwise;
+  return ConvPath::kDirect;
+}
+
 Status create_conv(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out) {
   ConvParams p;
   IRTRACK_RETURN_IF_ERROR(conv_params(g, n, &p));
   const TensorInfo* w = input_tensor(g, n, 1);
-  const Conv2dFastTable* t = k.set == KernelSet::kFast ? conv2d_fast_table(active_isa()) : nullptr;
-  // The fast path needs constant weights to pack (a weight computed at run time stays on the
-  // reference path) and a shape it takes.
-  const bool constant_w = w->kind == TensorKind::kConstant && w->data;
-  const WinogradTable* wt = k.set == KernelSet::kFast && k.winograd ? winograd_fast_table(active_isa()) : nullptr;
-  if (wt && constant_w && winograd_wins(p.s)) {
-    out->reset(new WinogradConvKernel(p, wt, reinterpret_cast<const float*>(w->data), std::max(k.threads, 1)));
-    return Status::Ok();
+  const float* wd = reinterpret_cast<const float*>(w->data);
+  const int threads = std::max(k.threads, 1);
+  switch (choose_path(p, w, k)) {
+    case ConvPath::kWinogradF2:
+      out->reset(new WinogradConvKernel(p, winograd_fast_table(active_isa()), wd, threads));
+      break;
+    case ConvPath::kDirect:
+    case ConvPath::kPointwise:
+    case ConvPath::kDepthwise:
+      out->reset(new FastConvKernel(p, conv2d_fast_table(active_isa()), wd, threads));
+      break;
+    case ConvPath::kReference:
+      out->reset(new ConvKernel(p));
+      break;
   }
-  if (t && constant_w && conv2d_fast_supported(p.s)) {
-    out->reset(new FastConvKernel(p, t, reinterpret_cast<const float*>(w->data), std::max(k.threads, 1)));
-    return Status::Ok();
-  }
-  out->reset(new ConvKernel(p));
   return Status::Ok();
 }
 
@@ -218,7 +233,37 @@ int64_t flops_conv(const Graph& g, const Node& n) {
   return conv2d_flops(p.s) + (n.inputs.size() > 2 && n.inputs[2] >= 0 ? p.s.n * p.s.oc * p.s.oh * p.s.ow : 0);
 }
 
+constexpr const char* kPathNames[] = {"reference", "direct", "pointwise", "depthwise", "winograd_f2"};
+
 }  // namespace
+
+const char* conv_path_name(ConvPath p) { return kPathNames[static_cast<int>(p)]; }
+
+bool parse_conv_path(const std::string& name, ConvPath* p) {
+  for (int i = 0; i < 5; ++i)
+    if (name == kPathNames[i]) {
+      *p = static_cast<ConvPath>(i);
+      return true;
+    }
+  return false;
+}
+
+Status conv_layers(const Graph& g, const KernelOptions& options, std::vector<ConvLayer>* out) {
+  out->clear();
+  for (const Node& n : g.nodes) {
+    if (n.op != "Conv") continue;
+    ConvParams p;
+    IRTRACK_RETURN_IF_ERROR(conv_params(g, n, &p));
+    ConvLayer l;
+    l.node = n.name;
+    l.s = p.s;
+    l.act = p.act;
+    l.bias = n.inputs.size() > 2 && n.inputs[2] >= 0;
+    l.path = choose_path(p, input_tensor(g, n, 1), options);
+    out->push_back(std::move(l));
+  }
+  return Status::Ok();
+}
 
 void register_conv_ops(std::vector<OpDef>* ops) { ops->push_back({"Conv", infer_conv, create_conv, flops_conv}); }
 

@@ -89,6 +89,13 @@ if "$IRTRACK" convert --help >/dev/null 2>&1; then
   expect 1 "--threads must be 1..256" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --threads 0
   expect 1 "--kernels must be reference or fast" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --kernels simd
   expect 2 "usage: irtrack infer" -- "$IRTRACK" infer "$tmp/m.irm"
+  expect 1 "unknown ISA 'mmx'" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --isa mmx
+  expect 0 "isa scalar" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --kernels fast --isa scalar
+  # layers: the one Conv (3->2, 3x3 on 8x8, SiLU fused, bias) as CSV; 6912 FLOPs = 0.007 MFLOP.
+  expect 0 "m,/conv/Conv,1,3,8,8,2,8,8,3,3,1,1,1,1,1,1,1,silu,1,0.007,reference" -- "$IRTRACK" layers "$tmp/m.irm" --kernels reference
+  expect 1 "bad magic" -- "$IRTRACK" layers "$tmp/good.json"
+  expect 2 "--kernels must be reference or fast" -- "$IRTRACK" layers "$tmp/m.irm" --kernels simd
+  expect 2 "usage: irtrack layers" -- "$IRTRACK" layers
   # detect: a real detector (the P3-5 golden fixture, 160x128 input) on a 60x48 frame.
   "$IRTRACK" convert "$fixtures/../models/yolo11t-p345-v11/model.onnx" -o "$tmp/det.irm" > /dev/null
   npy "$tmp/frame.npy" '|u1' '(48, 60, 3)' 8640

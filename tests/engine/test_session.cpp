@@ -9,6 +9,9 @@
 
 #include "engine/graph/shape_inference.h"
 #include "engine/model/model_file.h"
+#include "engine/ops/conv_layers.h"
+#include "kernels/conv/conv2d_fast.h"
+#include "kernels/conv/winograd.h"
 #include "engine/runtime/session.h"
 #include "tests/engine/graph_builder.h"
 #include "tests/engine/random_data.h"
@@ -235,6 +238,63 @@ TEST(Session, ShapeChainOpsFoldAndRunOnIntegers) {
   ASSERT_TRUE(s.set_input(0, DType::kInt64, {2}, bad).ok());
   const Status st = s.run();
   EXPECT_NE(st.message().find("node '/gather' (Gather): index 4 out of range [-4, 4)"), std::string::npos) << st.message();
+}
+
+// `irtrack layers` / bench_kernels: every Conv node with its shape and the kernel path each
+// kernel set picks — the same choice the session's kernels make.
+TEST(ConvLayers, ListsEveryConvWithItsShapeAndPath) {
+  Graph g;
+  const int32_t x = input(&g, "images", {1, 32, 10, 12});
+  const int32_t w1 = fconst(&g, "w1", {40, 32, 3, 3}, random_vec(40 * 32 * 9, 1));
+  const int32_t w2 = fconst(&g, "w2", {40, 1, 3, 3}, random_vec(40 * 9, 2));
+  const int32_t w3 = fconst(&g, "w3", {8, 40, 1, 1}, random_vec(8 * 40, 3));
+  const int32_t b3 = fconst(&g, "b3", {8}, random_vec(8, 4));
+  const int32_t c1 = activation(&g, "c1"), c2 = activation(&g, "c2"), y = activation(&g, "y");
+  Node& n1 = node(&g, "Conv", {x, w1}, {c1}, "/wide3x3");
+  n1.attributes["pads"] = ints({1, 1, 1, 1});
+  n1.attributes["activation"] = text("silu");
+  Node& n2 = node(&g, "Conv", {c1, w2}, {c2}, "/dw");
+  n2.attributes["pads"] = ints({1, 1, 1, 1});
+  n2.attributes["strides"] = ints({2, 2});
+  n2.attributes["group"] = integer(40);
+  node(&g, "Conv", {c2, w3, b3}, {y}, "/pw");
+  output(&g, y, {1, 8, 5, 6});
+  Session s;
+  ASSERT_TRUE(s.load_graph(std::move(g), SessionOptions()).ok());
+  KernelOptions fast;
+  fast.set = KernelSet::kFast;
+  std::vector<ConvLayer> layers;
+  ASSERT_TRUE(conv_layers(s.graph(), fast, &layers).ok());
+  ASSERT_EQ(3u, layers.size());
+  EXPECT_EQ("/wide3x3", layers[0].node);
+  EXPECT_EQ(32, layers[0].s.ic);
+  EXPECT_EQ(40, layers[0].s.oc);
+  EXPECT_EQ(10, layers[0].s.oh);
+  EXPECT_EQ(12, layers[0].s.ow);
+  EXPECT_EQ(Activation::kSilu, layers[0].act);
+  EXPECT_FALSE(layers[0].bias);
+  EXPECT_EQ(40, layers[1].s.groups);
+  EXPECT_EQ(5, layers[1].s.oh);
+  EXPECT_EQ(2, layers[1].s.stride_w);
+  EXPECT_TRUE(layers[2].bias);
+  EXPECT_EQ(Activation::kNone, layers[2].act);
+  const bool simd_conv = conv2d_fast_table(active_isa()) != nullptr;
+  const bool simd_wino = winograd_fast_table(active_isa()) != nullptr;
+  EXPECT_EQ(simd_wino ? ConvPath::kWinogradF2 : (simd_conv ? ConvPath::kDirect : ConvPath::kReference), layers[0].path);
+  EXPECT_EQ(simd_conv ? ConvPath::kDepthwise : ConvPath::kReference, layers[1].path);
+  EXPECT_EQ(simd_conv ? ConvPath::kPointwise : ConvPath::kReference, layers[2].path);
+  fast.winograd = false;
+  ASSERT_TRUE(conv_layers(s.graph(), fast, &layers).ok());
+  EXPECT_EQ(simd_conv ? ConvPath::kDirect : ConvPath::kReference, layers[0].path);
+  ASSERT_TRUE(conv_layers(s.graph(), KernelOptions(), &layers).ok());
+  for (const ConvLayer& l : layers) EXPECT_EQ(ConvPath::kReference, l.path) << l.node;
+  for (ConvPath p : {ConvPath::kReference, ConvPath::kDirect, ConvPath::kPointwise, ConvPath::kDepthwise, ConvPath::kWinogradF2}) {
+    ConvPath back;
+    ASSERT_TRUE(parse_conv_path(conv_path_name(p), &back));
+    EXPECT_EQ(p, back);
+  }
+  ConvPath unused;
+  EXPECT_FALSE(parse_conv_path("im2col", &unused));
 }
 
 }  // namespace

@@ -10,8 +10,10 @@
 
 #include "engine/formats/npy.h"
 #include "engine/runtime/session.h"
+#include "kernels/common/isa.h"
 #include "tools/irtrack/args.h"
 #include "tools/irtrack/commands.h"
+#include "tools/irtrack/resident_memory.h"
 
 namespace irtrack::cli {
 namespace {
@@ -64,7 +66,7 @@ int fail(const Status& st) {
 
 int cmd_infer(int argc, char** argv) {
   ArgSpec spec;
-  spec.value_flags = {"--input", "--output-dir", "--threads", "--kernels", "--dump-all", "--repeat"};
+  spec.value_flags = {"--input", "--output-dir", "--threads", "--kernels", "--dump-all", "--repeat", "--isa"};
   spec.repeated_flags = {"--input"};
   spec.switches = {"--help", "--profile", "--no-winograd"};
   Args args;
@@ -74,14 +76,15 @@ int cmd_infer(int argc, char** argv) {
     std::fprintf(help ? stdout : stderr,
                  "usage: irtrack infer MODEL.irm --input X.npy [--input Y.npy ...] [--output-dir DIR]\n"
                  "                     [--threads N] [--kernels reference|fast] [--no-winograd] [--dump-all DIR]\n"
-                 "                     [--repeat N] [--profile]\n"
+                 "                     [--repeat N] [--profile] [--isa NAME]\n"
                  "  inputs in graph-input order; writes DIR/<output name>.npy for each graph output;\n"
                  "  --dump-all writes every tensor the run computes under its ONNX name;\n"
                  "  --repeat N runs N more times after the first and prints min / median ms of run()\n"
                  "  --profile prints the time per op type over the repeats (or the one run)\n"
                  "  --kernels fast: SIMD kernels where they exist (convolution, softmax, MatMul, max pooling),\n"
                  "  bit-identical to the reference, except Winograd for wide 3x3 stride-1 convolutions (other\n"
-                 "  bits, within tolerance); --no-winograd keeps every fast kernel bit-identical\n");
+                 "  bits, within tolerance); --no-winograd keeps every fast kernel bit-identical\n"
+                 "  --isa scalar|sse4|avx2|avx512|neon forces the fast kernels' instruction set\n");
     return help ? 0 : 2;
   }
   if (!st.ok()) {
@@ -104,9 +107,16 @@ int cmd_infer(int argc, char** argv) {
   else if (kernels == "fast") o.kernels = KernelSet::kFast;
   else return fail(Status::Error("--kernels must be reference or fast, not '" + kernels + "'"));
   o.winograd = args.switches.count("--no-winograd") == 0;
+  if (args.has("--isa")) {
+    Isa isa;
+    st = parse_isa(args.get("--isa", ""), &isa);
+    if (st.ok()) st = set_isa_override(isa);
+    if (!st.ok()) return fail(st);
+  }
   const std::string dump_dir = args.get("--dump-all", "");
   o.keep_intermediates = !dump_dir.empty();
 
+  const long long rss_before_load = current_rss_bytes();
   Session s;
   st = s.load(args.positional[0], o);
   if (!st.ok()) return fail(st);
@@ -164,8 +174,8 @@ int cmd_infer(int argc, char** argv) {
     for (size_t k = 0; k < t.shape.size(); ++k) std::printf("%s%lld", k ? ", " : "", static_cast<long long>(t.shape[k]));
     std::printf("] %s\n", dtype_name(t.dtype));
   }
-  std::printf("first run %.2f ms (%d thread%s, %s kernels, arena %zu bytes)\n", first_ms, o.threads,
-              o.threads == 1 ? "" : "s", kernels.c_str(), s.arena_bytes());
+  std::printf("first run %.2f ms (%d thread%s, %s kernels, isa %s, arena %zu bytes)\n", first_ms, o.threads,
+              o.threads == 1 ? "" : "s", kernels.c_str(), isa_name(active_isa()), s.arena_bytes());
   if (profile) {
     std::map<std::string, std::pair<double, int>> by_op;
     double total = 0;
@@ -206,6 +216,12 @@ int cmd_infer(int argc, char** argv) {
     std::printf("run() over %zu repeats: min %.3f ms, median %.3f ms\n", times.size(), times.front(),
                 times[times.size() / 2]);
   }
+  // What loading and running added to the resident set (inputs read from disk included).
+  const long long peak = peak_rss_bytes();
+  if (peak > 0 && rss_before_load > 0)
+    std::printf("resident memory: +%.1f MB from load to the end (arena %.1f MB, scratch %.1f MB)\n",
+                static_cast<double>(peak - rss_before_load) / 1048576.0, static_cast<double>(s.arena_bytes()) / 1048576.0,
+                static_cast<double>(s.scratch_bytes()) / 1048576.0);
   return 0;
 }
 

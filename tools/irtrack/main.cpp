@@ -20,6 +20,8 @@ const char kUsage[] =
     "        inputs, outputs, ops, parameters and metadata of a model file\n"
     "  infer MODEL.irm --input X.npy [--output-dir DIR] [--threads N] [--kernels K] [--dump-all DIR]\n"
     "        run a model file on .npy inputs and write its outputs as .npy\n"
+    "  layers MODEL.irm [--kernels K] [--no-winograd] [--isa NAME]\n"
+    "        the convolution layers as CSV: shape, activation, MFLOPs, the kernel that runs\n"
     "  detect MODEL.irm --image FRAME.npy [--threads N] [--conf C] [--iou I] [--max-det K]\n"
     "        one detector on one H x W x 3 uint8 frame: letterbox, run, decode + NMS, timing\n"
     "  compare A.npy B.npy\n"
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
   if (!std::strcmp(cmd, "compare")) return irtrack::cli::cmd_compare(argc, argv);
   if (!std::strcmp(cmd, "info")) return irtrack::cli::cmd_info(argc, argv);
   if (!std::strcmp(cmd, "infer")) return irtrack::cli::cmd_infer(argc, argv);
+  if (!std::strcmp(cmd, "layers")) return irtrack::cli::cmd_layers(argc, argv);
   if (!std::strcmp(cmd, "detect")) return irtrack::cli::cmd_detect(argc, argv);
   if (!std::strcmp(cmd, "convert")) {
 #ifdef IRTRACK_TOOLS_HAVE_ONNX
