@@ -1,10 +1,17 @@
 // ThreadPool: a fixed set of workers running one parallel_for at a time.
 //
+// Hand-off: a detector run is hundreds of parallel_for calls a few microseconds to a few
+// milliseconds apart, and waking a sleeping thread costs tens of microseconds (more in a VM),
+// so workers and the caller spin on atomics for a short while (kSpin) before sleeping on a
+// condition variable. Idle pools therefore sleep; busy ones never enter the kernel.
+//
 // The work split is deterministic — [0, n) is cut into `threads` contiguous chunks, chunk t
 // to thread t (the caller runs chunk 0) — and kernels only split over independent outputs,
 // so results never depend on the thread count or on scheduling.
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <mutex>
@@ -40,15 +47,20 @@ class ThreadPool {
   void parallel_for(size_t n, RangeFn fn);
 
  private:
+  // How long a worker waits for the next job, and the caller for the workers, spinning.
+  static constexpr std::chrono::microseconds kSpin{200};
   void worker(int index);
   std::vector<std::thread> workers_;
   std::mutex mu_;
   std::condition_variable start_cv_, done_cv_;
+  // Written before generation_ is advanced (release), read after it is seen (acquire).
   const RangeFn* job_ = nullptr;
   size_t n_ = 0;
-  unsigned generation_ = 0;
-  int pending_ = 0;
-  bool stop_ = false;
+  std::atomic<unsigned> generation_{0};
+  std::atomic<int> pending_{0};
+  int sleepers_ = 0;        // workers waiting on start_cv_ (guarded by mu_)
+  bool caller_asleep_ = false;  // the caller waits on done_cv_ (guarded by mu_)
+  std::atomic<bool> stop_{false};
 };
 
 // Chunk t of [0, n) split into `parts` contiguous pieces.
