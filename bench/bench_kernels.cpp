@@ -287,14 +287,14 @@ void register_all() {
     const auto f2 = [](benchmark::State& s, const LayerShape& x) { BM_Winograd(s, x, 2); };
     const auto f4 = [](benchmark::State& s, const LayerShape& x) { BM_Winograd(s, x, 4); };
     const bool three = l.s.kh == 3 && l.s.kw == 3 && l.s.stride_h == 1 && l.s.stride_w == 1 && l.s.groups == 1;
-    const bool wino = l.path == "winograd_f2";
     // The engine's path first ("fast"), then the alternatives a 3x3 stride-1 layer has.
-    if (wino) add("fast", f2);
+    if (l.path == "winograd_f2") add("fast", f2);
+    else if (l.path == "winograd_f4") add("fast", f4);
     else add("fast", direct);
     if (three) {
-      if (wino) add("direct", direct);
-      else add("winograd_f2", f2);
-      add("winograd_f4", f4);
+      if (l.path != "direct") add("direct", direct);
+      if (l.path != "winograd_f2") add("winograd_f2", f2);
+      if (l.path != "winograd_f4") add("winograd_f4", f4);
     }
     if (with_reference) add("reference", [](benchmark::State& s, const LayerShape& x) { BM_Conv(s, x, false); })->Iterations(1);
   }

@@ -14,7 +14,7 @@
 namespace irtrack {
 
 // Which convolution kernel runs a layer.
-enum class ConvPath { kReference, kDirect, kPointwise, kDepthwise, kWinogradF2 };
+enum class ConvPath { kReference, kDirect, kPointwise, kDepthwise, kWinogradF2, kWinogradF4 };
 const char* conv_path_name(ConvPath p);
 // The inverse of conv_path_name; false for an unknown name.
 bool parse_conv_path(const std::string& name, ConvPath* p);

@@ -158,17 +158,18 @@ class FastConvKernel : public ScratchConvKernel {
   std::vector<float> packed_;
 };
 
-// Winograd F(2x2, 3x3) (kernels/conv/winograd.h) for 3x3 stride-1 convolutions wide enough
-// for it to beat the direct kernel: 2.25x fewer multiplications, not the reference's bits
-// (within the tolerance tests/engine/test_winograd.cpp states). Work split over tile rows.
+// Winograd F(2x2, 3x3) or F(4x4, 3x3) (kernels/conv/winograd.h) for 3x3 stride-1
+// convolutions wide enough for it to beat the direct kernel: 2.25x / 4x fewer multiplications,
+// not the reference's bits (within the tolerance tests/engine/test_winograd.cpp states). Work
+// split over tile rows.
 class WinogradConvKernel : public ScratchConvKernel {
  public:
-  static constexpr int kM = 2;
-  WinogradConvKernel(const ConvParams& p, const WinogradTable* t, const float* w, int threads)
-      : ScratchConvKernel(static_cast<size_t>(winograd_scratch_floats(p.s, kM, t->lanes, t->mr)), threads),
+  WinogradConvKernel(const ConvParams& p, const WinogradTable* t, const float* w, int m, int threads)
+      : ScratchConvKernel(static_cast<size_t>(winograd_scratch_floats(p.s, m, t->lanes, t->mr)), threads),
         p_(p),
         t_(t),
-        packed_(winograd_pack_weights(p.s, w, kM, t->mr)) {}
+        m_(m),
+        packed_(winograd_pack_weights(p.s, w, m, t->mr)) {}
   Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t, ThreadPool* pool) override {
     WinogradArgs a;
     a.s = p_.s;
@@ -177,20 +178,25 @@ class WinogradConvKernel : public ScratchConvKernel {
     a.bias = n_in > 2 && in[2].data ? in[2].as<const float>() : nullptr;
     a.act = p_.act;
     a.y = out[0].as<float>();
-    run_ranges(pool, p_.s.n, winograd_tile_rows(p_.s, kM), conv2d_flops(p_.s),
-               [&](int64_t img, int64_t first, int64_t last, float* scratch) { t_->rows_f2(a, img, first, last, scratch); });
+    const auto rows = m_ == 4 ? t_->rows_f4 : t_->rows_f2;
+    run_ranges(pool, p_.s.n, winograd_tile_rows(p_.s, m_), conv2d_flops(p_.s),
+               [&](int64_t img, int64_t first, int64_t last, float* scratch) { rows(a, img, first, last, scratch); });
     return Status::Ok();
   }
 
  private:
   ConvParams p_;
   const WinogradTable* t_;
+  int m_;
   std::vector<float> packed_;
 };
 
 // Where Winograd wins over the direct kernel (bench_kernels): enough channels for its
 // products to dominate its transforms.
 bool winograd_wins(const Conv2dShape& s) { return winograd_applicable(s) && s.ic >= 32 && s.oc >= 32; }
+// Where F(4x4) beats F(2x2) (bench_kernels' layer shapes: 256 -> 256 at 128x160 and 64x80;
+// it loses at 256 -> 64 and on planes of 32x40 and below, where its 6x6 transforms dominate).
+bool winograd_f4_wins(const Conv2dShape& s) { return s.ic >= 128 && s.oc >= 128 && s.oh * s.ow >= 64 * 80; }
 
 // The one place the kernel for a layer is chosen (create_conv and conv_layers).
 ConvPath choose_path(const ConvParams& p, const TensorInfo* w, const KernelOptions& k) {
@@ -198,7 +204,8 @@ ConvPath choose_path(const ConvParams& p, const TensorInfo* w, const KernelOptio
   // The fast paths need constant weights to pack (a weight computed at run time stays on the
   // reference path) and a shape they take.
   if (w->kind != TensorKind::kConstant || !w->data) return ConvPath::kReference;
-  if (k.winograd && winograd_fast_table(active_isa()) && winograd_wins(p.s)) return ConvPath::kWinogradF2;
+  if (k.winograd && winograd_fast_table(active_isa()) && winograd_wins(p.s))
+    return winograd_f4_wins(p.s) ? ConvPath::kWinogradF4 : ConvPath::kWinogradF2;
   if (!conv2d_fast_table(active_isa()) || !conv2d_fast_supported(p.s)) return ConvPath::kReference;
   if (conv2d_is_pointwise(p.s)) return ConvPath::kPointwise;
   if (conv2d_is_depthwise(p.s)) return ConvPath::kDepthwise;
@@ -211,9 +218,12 @@ Status create_conv(const Graph& g, const Node& n, const KernelOptions& k, std::u
   const TensorInfo* w = input_tensor(g, n, 1);
   const float* wd = reinterpret_cast<const float*>(w->data);
   const int threads = std::max(k.threads, 1);
-  switch (choose_path(p, w, k)) {
+  const ConvPath path = choose_path(p, w, k);
+  switch (path) {
     case ConvPath::kWinogradF2:
-      out->reset(new WinogradConvKernel(p, winograd_fast_table(active_isa()), wd, threads));
+    case ConvPath::kWinogradF4:
+      out->reset(new WinogradConvKernel(p, winograd_fast_table(active_isa()), wd, path == ConvPath::kWinogradF4 ? 4 : 2,
+                                        threads));
       break;
     case ConvPath::kDirect:
     case ConvPath::kPointwise:
@@ -233,14 +243,14 @@ int64_t flops_conv(const Graph& g, const Node& n) {
   return conv2d_flops(p.s) + (n.inputs.size() > 2 && n.inputs[2] >= 0 ? p.s.n * p.s.oc * p.s.oh * p.s.ow : 0);
 }
 
-constexpr const char* kPathNames[] = {"reference", "direct", "pointwise", "depthwise", "winograd_f2"};
+constexpr const char* kPathNames[] = {"reference", "direct", "pointwise", "depthwise", "winograd_f2", "winograd_f4"};
 
 }  // namespace
 
 const char* conv_path_name(ConvPath p) { return kPathNames[static_cast<int>(p)]; }
 
 bool parse_conv_path(const std::string& name, ConvPath* p) {
-  for (int i = 0; i < 5; ++i)
+  for (int i = 0; i < static_cast<int>(sizeof kPathNames / sizeof kPathNames[0]); ++i)
     if (name == kPathNames[i]) {
       *p = static_cast<ConvPath>(i);
       return true;

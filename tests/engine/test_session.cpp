@@ -288,7 +288,8 @@ TEST(ConvLayers, ListsEveryConvWithItsShapeAndPath) {
   EXPECT_EQ(simd_conv ? ConvPath::kDirect : ConvPath::kReference, layers[0].path);
   ASSERT_TRUE(conv_layers(s.graph(), KernelOptions(), &layers).ok());
   for (const ConvLayer& l : layers) EXPECT_EQ(ConvPath::kReference, l.path) << l.node;
-  for (ConvPath p : {ConvPath::kReference, ConvPath::kDirect, ConvPath::kPointwise, ConvPath::kDepthwise, ConvPath::kWinogradF2}) {
+  for (ConvPath p : {ConvPath::kReference, ConvPath::kDirect, ConvPath::kPointwise, ConvPath::kDepthwise,
+                     ConvPath::kWinogradF2, ConvPath::kWinogradF4}) {
     ConvPath back;
     ASSERT_TRUE(parse_conv_path(conv_path_name(p), &back));
     EXPECT_EQ(p, back);
