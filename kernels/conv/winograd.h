@@ -2,8 +2,9 @@
 // any padding). The algorithm is written once (winograd_impl.h); the scalar reference table
 // and the per-ISA SIMD tables give the same bits. Against direct convolution the result
 // differs by rounding: tests/engine/test_winograd.cpp asserts max |diff| <= 1e-5 (F2) and
-// 2e-4 (F4) times rms(output). The engine uses F(2x2): faster here than F(4x4) and ~10x more
-// accurate (bench/bench_kernels.cpp times both).
+// 2e-4 (F4) times rms(output). The engine uses F(4x4) only where bench_kernels measured it
+// faster (>= 128 channels in and out on planes of >= 64x80) and F(2x2) — ~10x more accurate —
+// elsewhere (engine/ops/ops_conv.cpp).
 #pragma once
 
 #include <cstdint>

@@ -1,6 +1,8 @@
 // Command-line parsing (see args.h).
 #include "tools/irtrack/args.h"
 
+#include "kernels/common/isa.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -87,6 +89,13 @@ std::vector<std::string> split_list(const std::string& text, char sep) {
     start = p + 1;
   }
   return out;
+}
+
+Status apply_isa_flag(const Args& args) {
+  if (!args.has("--isa")) return Status::Ok();
+  Isa isa;
+  Status st = parse_isa(args.get("--isa", ""), &isa);
+  return st.ok() ? set_isa_override(isa) : st;
 }
 
 }  // namespace irtrack::cli

@@ -33,6 +33,9 @@ Status to_double(const std::string& flag, const std::string& text, double* out);
 Status to_int(const std::string& flag, const std::string& text, long long* out);
 // "640x512" -> (640, 512)
 Status to_size(const std::string& flag, const std::string& text, int* w, int* h);
+// With --isa NAME present: forces that ISA for the dispatched kernels (an error naming the
+// ISA if it is unknown or not available here). Without it: nothing.
+Status apply_isa_flag(const Args& args);
 // "a,b,c" -> {"a", "b", "c"}
 std::vector<std::string> split_list(const std::string& text, char sep = ',');
 

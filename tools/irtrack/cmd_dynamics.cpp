@@ -128,11 +128,7 @@ int cmd_dynamics(int argc, char** argv) {
   if (st.ok()) st = parse_range(args.get("--frames", ":"), &first, &end);
   if (st.ok()) st = to_int("--threads", args.get("--threads", "1"), &threads);
   if (st.ok() && (threads < 1 || threads > 256)) st = Status::Error("--threads must be in [1, 256]");
-  if (st.ok() && args.has("--isa")) {
-    Isa isa;
-    st = parse_isa(args.get("--isa", ""), &isa);
-    if (st.ok()) st = set_isa_override(isa);
-  }
+  if (st.ok()) st = apply_isa_flag(args);
   if (st.ok() && args.switches.count("--save-flow") && mode != "of") st = Status::Error("--save-flow needs --mode of");
   const std::string sums = args.get("--flow-sums", "opencv");
   if (st.ok() && sums != "opencv" && sums != "fast") st = Status::Error("--flow-sums must be opencv or fast");

@@ -107,12 +107,8 @@ int cmd_infer(int argc, char** argv) {
   else if (kernels == "fast") o.kernels = KernelSet::kFast;
   else return fail(Status::Error("--kernels must be reference or fast, not '" + kernels + "'"));
   o.winograd = args.switches.count("--no-winograd") == 0;
-  if (args.has("--isa")) {
-    Isa isa;
-    st = parse_isa(args.get("--isa", ""), &isa);
-    if (st.ok()) st = set_isa_override(isa);
-    if (!st.ok()) return fail(st);
-  }
+  st = apply_isa_flag(args);
+  if (!st.ok()) return fail(st);
   const std::string dump_dir = args.get("--dump-all", "");
   o.keep_intermediates = !dump_dir.empty();
 

@@ -57,12 +57,8 @@ int cmd_layers(int argc, char** argv) {
   if (kernels == "fast") k.set = KernelSet::kFast;
   else if (kernels != "reference") return fail(Status::Error("--kernels must be reference or fast, not '" + kernels + "'"), 2);
   k.winograd = !args.switches.count("--no-winograd");
-  if (args.has("--isa")) {
-    Isa isa;
-    st = parse_isa(args.get("--isa", ""), &isa);
-    if (st.ok()) st = set_isa_override(isa);
-    if (!st.ok()) return fail(st, 2);
-  }
+  st = apply_isa_flag(args);
+  if (!st.ok()) return fail(st, 2);
   const std::string& path = args.positional[0];
   Session s;  // load() validates the file and re-infers every shape
   st = s.load(path, SessionOptions());
