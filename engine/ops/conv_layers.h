@@ -3,6 +3,7 @@
 // shapes they dump (bench/layer_shapes.csv), so per-kernel numbers are the models' own shapes.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -30,5 +31,17 @@ struct ConvLayer {
 // Every Conv node of a shape-checked graph (Session::graph()), in node order, with the path
 // `options` selects for it on the active ISA.
 Status conv_layers(const Graph& g, const KernelOptions& options, std::vector<ConvLayer>* out);
+
+// The path `options` selects for one node of a shape-checked graph (kReference for a node
+// that is not a valid Conv).
+ConvPath conv_node_path(const Graph& g, const Node& n, const KernelOptions& options);
+
+// A depthwise Conv `dw` and the 1x1 Conv `pw` that reads its output, as one fast kernel
+// (kernels/conv/conv2d_fast.h, depthwise_pointwise_rows): bit-identical to the two kernels
+// run one after the other, and the depthwise output is never stored. Both must be on their
+// fast paths (kDepthwise, kPointwise). Its inputs, in order: dw's x, weights, bias (or none),
+// pw's weights, bias (or none); its output: pw's.
+Status create_fused_depthwise_pointwise(const Graph& g, const Node& dw, const Node& pw, const KernelOptions& options,
+                                        std::unique_ptr<OpKernel>* out);
 
 }  // namespace irtrack

@@ -191,6 +191,46 @@ class WinogradConvKernel : public ScratchConvKernel {
   std::vector<float> packed_;
 };
 
+// A depthwise convolution and the 1x1 after it in one pass over row blocks (see
+// create_fused_depthwise_pointwise); work items are row blocks of one image.
+class FusedDepthwisePointwiseKernel : public ScratchConvKernel {
+ public:
+  FusedDepthwisePointwiseKernel(const ConvParams& dw, const ConvParams& pw, const Conv2dFastTable* t, const float* pw_w,
+                                int threads)
+      : ScratchConvKernel(static_cast<size_t>(conv2d_fused_scratch_floats(dw.s, pw.s, t->lanes)), threads),
+        dw_(dw),
+        pw_(pw),
+        t_(t),
+        rows_(conv2d_fused_block_rows(dw.s.ow, t->lanes)),
+        packed_(conv2d_pack_weights(pw.s, pw_w, t->mr)) {}
+  Status run(const TensorRef* in, size_t, const TensorRef* out, size_t, ThreadPool* pool) override {
+    Conv2dFastArgs d, p;
+    d.s = dw_.s;
+    d.x = in[0].as<const float>();
+    d.w = in[1].as<const float>();
+    d.bias = in[2].data ? in[2].as<const float>() : nullptr;
+    d.act = dw_.act;
+    d.panel_len = conv2d_fast_panel_len(dw_.s, t_->lanes);
+    p.s = pw_.s;
+    p.w = packed_.data();
+    p.bias = in[4].data ? in[4].as<const float>() : nullptr;
+    p.act = pw_.act;
+    p.y = out[0].as<float>();
+    const int64_t oh = dw_.s.oh, blocks = (oh + rows_ - 1) / rows_;
+    run_ranges(pool, dw_.s.n, blocks, conv2d_flops(dw_.s) + conv2d_flops(pw_.s),
+               [&](int64_t img, int64_t first, int64_t last, float* scratch) {
+                 t_->depthwise_pointwise_rows(d, p, img, first * rows_, std::min(last * rows_, oh), scratch);
+               });
+    return Status::Ok();
+  }
+
+ private:
+  ConvParams dw_, pw_;
+  const Conv2dFastTable* t_;
+  int64_t rows_;
+  std::vector<float> packed_;
+};
+
 // Where Winograd wins over the direct kernel (bench_kernels): enough channels for its
 // products to dominate its transforms.
 bool winograd_wins(const Conv2dShape& s) { return winograd_applicable(s) && s.ic >= 32 && s.oc >= 32; }
@@ -256,6 +296,26 @@ bool parse_conv_path(const std::string& name, ConvPath* p) {
       return true;
     }
   return false;
+}
+
+ConvPath conv_node_path(const Graph& g, const Node& n, const KernelOptions& options) {
+  ConvParams p;
+  if (n.op != "Conv" || !conv_params(g, n, &p).ok()) return ConvPath::kReference;
+  return choose_path(p, input_tensor(g, n, 1), options);
+}
+
+Status create_fused_depthwise_pointwise(const Graph& g, const Node& dw, const Node& pw, const KernelOptions& options,
+                                        std::unique_ptr<OpKernel>* out) {
+  ConvParams d, p;
+  IRTRACK_RETURN_IF_ERROR(conv_params(g, dw, &d));
+  IRTRACK_RETURN_IF_ERROR(conv_params(g, pw, &p));
+  if (choose_path(d, input_tensor(g, dw, 1), options) != ConvPath::kDepthwise ||
+      choose_path(p, input_tensor(g, pw, 1), options) != ConvPath::kPointwise || pw.inputs[0] != dw.outputs[0])
+    return node_error(pw, "cannot be fused with '" + dw.name + "' (not a fast depthwise -> 1x1 pair)");
+  out->reset(new FusedDepthwisePointwiseKernel(d, p, conv2d_fast_table(active_isa()),
+                                               reinterpret_cast<const float*>(input_tensor(g, pw, 1)->data),
+                                               std::max(options.threads, 1)));
+  return Status::Ok();
 }
 
 Status conv_layers(const Graph& g, const KernelOptions& options, std::vector<ConvLayer>* out) {

@@ -10,18 +10,21 @@ size_t align_up(size_t n) { return (n + kArenaAlignment - 1) / kArenaAlignment *
 
 }  // namespace
 
-MemoryPlan plan_memory(const Graph& g, bool share) {
+MemoryPlan plan_memory(const Graph& g, bool share, const std::vector<NodeIo>* io) {
   const size_t nt = g.tensors.size();
   const int end = static_cast<int>(g.nodes.size());
   std::vector<int> first(nt, end + 1), last(nt, -2);
   for (int32_t id : g.inputs) first[static_cast<size_t>(id)] = last[static_cast<size_t>(id)] = -1;
   for (int k = 0; k < end; ++k) {
     const Node& n = g.nodes[static_cast<size_t>(k)];
-    for (int32_t id : n.outputs) {
+    const std::vector<int32_t>& outs = io ? (*io)[static_cast<size_t>(k)].outputs : n.outputs;
+    const std::vector<int32_t>& ins = io ? (*io)[static_cast<size_t>(k)].inputs : n.inputs;
+    for (int32_t id : outs) {
+      if (id < 0) continue;
       first[static_cast<size_t>(id)] = std::min(first[static_cast<size_t>(id)], k);
       last[static_cast<size_t>(id)] = std::max(last[static_cast<size_t>(id)], k);
     }
-    for (int32_t id : n.inputs)
+    for (int32_t id : ins)
       if (id >= 0) last[static_cast<size_t>(id)] = std::max(last[static_cast<size_t>(id)], k);
   }
   // Inputs live to the end too: run() may be called again without setting them again.

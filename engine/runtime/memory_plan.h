@@ -23,6 +23,13 @@ struct MemoryPlan {
   size_t unshared_bytes = 0;    // what the same tensors would take without sharing
 };
 
-MemoryPlan plan_memory(const Graph& g, bool share);
+// What one node step reads and writes, where the executor differs from the graph's nodes
+// (fused kernels: engine/runtime/conv_fusion.h).
+struct NodeIo {
+  std::vector<int32_t> inputs, outputs;  // -1 entries are ignored
+};
+
+// `io`, when given, replaces each node's inputs and outputs (one entry per node).
+MemoryPlan plan_memory(const Graph& g, bool share, const std::vector<NodeIo>* io = nullptr);
 
 }  // namespace irtrack

@@ -7,9 +7,20 @@
 #include <cstring>
 
 #include "engine/graph/shape_inference.h"
+#include "engine/ops/conv_layers.h"
 #include "engine/ops/op_support.h"
+#include "engine/runtime/conv_fusion.h"
 
 namespace irtrack {
+namespace {
+
+// The step of a node whose work a fused kernel at an earlier step does (conv_fusion.h).
+class FusedAwayKernel : public OpKernel {
+ public:
+  Status run(const TensorRef*, size_t, const TensorRef*, size_t, ThreadPool*) override { return Status::Ok(); }
+};
+
+}  // namespace
 
 Session::Session() = default;
 Session::~Session() { std::free(arena_); }
@@ -114,7 +125,23 @@ Status Session::prepare() {
     }
   }
 
-  plan_ = plan_memory(g, !options_.keep_intermediates);
+  KernelOptions k;
+  k.set = options_.kernels;
+  k.threads = options_.threads;
+  k.winograd = options_.winograd;
+  // Fusions change what a step reads and writes; kept intermediates (--dump-all) need every
+  // tensor, so they turn fusion off.
+  const std::vector<FusedConvPair> fused =
+      options_.kernels == KernelSet::kFast && !options_.keep_intermediates ? find_depthwise_pointwise_pairs(g, k)
+                                                                           : std::vector<FusedConvPair>();
+  const std::vector<NodeIo> io = fused_node_io(g, fused);
+  std::vector<int> fused_dw(g.nodes.size(), -1);  // node -> its 1x1 partner, at depthwise nodes
+  std::vector<char> fused_away(g.nodes.size(), 0);
+  for (const FusedConvPair& p : fused) {
+    fused_dw[static_cast<size_t>(p.dw)] = p.pw;
+    fused_away[static_cast<size_t>(p.pw)] = 1;
+  }
+  plan_ = plan_memory(g, !options_.keep_intermediates, &io);
   if (options_.max_arena_bytes && plan_.arena_bytes > options_.max_arena_bytes)
     return Status::Error("the model needs a " + std::to_string(plan_.arena_bytes) + "-byte arena, above the limit of " +
                          std::to_string(options_.max_arena_bytes));
@@ -126,14 +153,14 @@ Status Session::prepare() {
 
   steps_.clear();
   steps_.reserve(g.nodes.size());
-  for (const Node& n : g.nodes) {
+  for (size_t node = 0; node < g.nodes.size(); ++node) {
+    const Node& n = g.nodes[node];
     Step s;
-    KernelOptions k;
-    k.set = options_.kernels;
-    k.threads = options_.threads;
-    k.winograd = options_.winograd;
-    IRTRACK_RETURN_IF_ERROR(find_op(n.op)->create(g, n, k, &s.kernel));
-    for (int32_t id : n.inputs) {
+    if (fused_dw[node] >= 0)
+      IRTRACK_RETURN_IF_ERROR(create_fused_depthwise_pointwise(g, n, g.nodes[static_cast<size_t>(fused_dw[node])], k, &s.kernel));
+    else if (fused_away[node]) s.kernel.reset(new FusedAwayKernel());
+    else IRTRACK_RETURN_IF_ERROR(find_op(n.op)->create(g, n, k, &s.kernel));
+    for (int32_t id : io[node].inputs) {
       TensorRef r;
       if (id >= 0) {
         const TensorInfo& t = g.tensors[static_cast<size_t>(id)];
@@ -143,7 +170,7 @@ Status Session::prepare() {
       }
       s.in.push_back(r);
     }
-    for (int32_t id : n.outputs) {
+    for (int32_t id : io[node].outputs) {
       TensorRef r;
       const TensorInfo& t = g.tensors[static_cast<size_t>(id)];
       r.dtype = t.dtype;

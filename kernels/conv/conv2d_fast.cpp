@@ -44,4 +44,17 @@ int64_t conv2d_fast_scratch_floats(const Conv2dShape& s, int lanes) {
   return rows * s.kh * s.stride_w * conv2d_fast_panel_len(s, lanes);
 }
 
+int64_t conv2d_fused_block_rows(int64_t ow, int lanes) {
+  // The 1x1 kernel's pixel block: 3 vectors on 16-lane ISAs, else 2 (conv2d_fast_simd.cpp).
+  const int64_t block = (lanes >= 16 ? 3 : 2) * lanes;
+  for (int64_t r = 1; r <= 8; ++r)
+    if (r * ow % block == 0) return r;
+  return std::max<int64_t>(1, std::min<int64_t>(8, (block + ow - 1) / ow));
+}
+
+int64_t conv2d_fused_scratch_floats(const Conv2dShape& dw, const Conv2dShape& pw, int lanes) {
+  return conv2d_fast_scratch_floats(dw, lanes) + dw.oc * conv2d_fused_block_rows(dw.ow, lanes) * dw.ow +
+         conv2d_fast_scratch_floats(pw, lanes);
+}
+
 }  // namespace irtrack

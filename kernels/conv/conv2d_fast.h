@@ -10,7 +10,8 @@
 //  * conv2d_fast_rows: any kernel, stride, padding, dilation, groups — output rows of one image;
 //  * conv2d_fast_pointwise: 1x1 stride 1 unpadded convolution (groups 1) over pixel ranges of
 //    the flattened plane (no panel);
-//  * conv2d_fast_depthwise_rows: groups == ic == oc, one channel at a time.
+//  * conv2d_fast_depthwise_rows: groups == ic == oc, one channel at a time;
+//  * depthwise_pointwise_rows: a depthwise convolution and the 1x1 after it, per row block.
 #pragma once
 
 #include <cstdint>
@@ -38,6 +39,11 @@ struct Conv2dFastTable {
   void (*rows)(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float* scratch);
   void (*pointwise)(const Conv2dFastArgs& a, int64_t n, int64_t pixel_begin, int64_t pixel_end, float* scratch);
   void (*depthwise_rows)(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float* scratch);
+  // A depthwise convolution `dw` (conv2d_is_depthwise) fused with the 1x1 `pw`
+  // (conv2d_is_pointwise) that reads its output: output rows [row_begin, row_end) of pw's
+  // image n, dw's output never stored (dw.y unused). Bits as running the two one by one.
+  void (*depthwise_pointwise_rows)(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw, int64_t n, int64_t row_begin,
+                                   int64_t row_end, float* scratch);
 };
 
 // The table for `isa`, or null when there is none (scalar, and SSE4.2, which has no FMA to
@@ -54,5 +60,9 @@ std::vector<float> conv2d_pack_weights(const Conv2dShape& s, const float* w, int
 int64_t conv2d_fast_panel_len(const Conv2dShape& s, int lanes);
 // Floats of scratch one thread needs.
 int64_t conv2d_fast_scratch_floats(const Conv2dShape& s, int lanes);
+// The fused depthwise + 1x1 pair: output rows per block (a whole number of 1x1 pixel blocks
+// where a few rows make one, so the 1x1 runs without partial blocks), and per-thread scratch.
+int64_t conv2d_fused_block_rows(int64_t ow, int lanes);
+int64_t conv2d_fused_scratch_floats(const Conv2dShape& dw, const Conv2dShape& pw, int lanes);
 
 }  // namespace irtrack

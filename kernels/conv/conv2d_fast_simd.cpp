@@ -163,20 +163,22 @@ inline void pointwise_store(const Conv2dFastArgs& a, const float* w, const float
   store_block<NV>(acc, a.bias, oc0, valid, a.act, y, plane, count);
 }
 
-void pointwise(const Conv2dFastArgs& a, int64_t n, int64_t p_begin, int64_t p_end, float* tail) {
+// Pixels [p_begin, p_end) of one image: input channel c at x_img + c * x_stride, output
+// channel o at y_img + o * y_stride (the plane, or a row buffer of the fused depthwise pair).
+void pointwise_range(const Conv2dFastArgs& a, const float* x_img, int64_t x_stride, float* y_img, int64_t y_stride,
+                     int64_t p_begin, int64_t p_end, float* tail) {
   const Conv2dShape& s = a.s;
   constexpr int64_t kBlock = kPwNv * kW;
-  const int64_t plane = s.oh * s.ow, nb = (s.oc + kMr - 1) / kMr;
-  const float* x_img = a.x + n * s.ic * plane;
+  const int64_t nb = (s.oc + kMr - 1) / kMr;
   for (int64_t q = p_begin; q < p_end; q += kBlock) {
     const int64_t count = std::min<int64_t>(kBlock, p_end - q);
     const float* src = x_img + q;
-    int64_t stride = plane;
+    int64_t stride = x_stride;
     if (count < kBlock) {
       // A partial block: its pixels copied, zero-padded, so no load reads past the tensor.
       for (int64_t c = 0; c < s.ic; ++c) {
         std::fill(tail + c * kBlock, tail + (c + 1) * kBlock, 0.0f);
-        std::memcpy(tail + c * kBlock, x_img + c * plane + q, static_cast<size_t>(count) * sizeof(float));
+        std::memcpy(tail + c * kBlock, x_img + c * x_stride + q, static_cast<size_t>(count) * sizeof(float));
       }
       src = tail;
       stride = kBlock;
@@ -184,51 +186,91 @@ void pointwise(const Conv2dFastArgs& a, int64_t n, int64_t p_begin, int64_t p_en
     for (int64_t b = 0; b < nb; ++b) {
       const int64_t oc0 = b * kMr, valid = std::min<int64_t>(kMr, s.oc - oc0);
       const float* w = a.w + b * s.ic * kMr;
-      float* y = a.y + (n * s.oc + oc0) * plane + q;
-      if (count > 2 * kW) pointwise_store<kPwNv>(a, w, src, stride, oc0, valid, y, plane, count);
-      else if (count > kW) pointwise_store<2>(a, w, src, stride, oc0, valid, y, plane, count);
-      else pointwise_store<1>(a, w, src, stride, oc0, valid, y, plane, count);
+      float* y = y_img + oc0 * y_stride + q;
+      if (count > 2 * kW) pointwise_store<kPwNv>(a, w, src, stride, oc0, valid, y, y_stride, count);
+      else if (count > kW) pointwise_store<2>(a, w, src, stride, oc0, valid, y, y_stride, count);
+      else pointwise_store<1>(a, w, src, stride, oc0, valid, y, y_stride, count);
     }
   }
 }
 
-// Depthwise: one channel's panel, K = kh x kw taps in order, weights as given [c][kh][kw].
+void pointwise(const Conv2dFastArgs& a, int64_t n, int64_t p_begin, int64_t p_end, float* tail) {
+  const int64_t plane = a.s.oh * a.s.ow;
+  pointwise_range(a, a.x + n * a.s.ic * plane, plane, a.y + n * a.s.oc * plane, plane, p_begin, p_end, tail);
+}
+
+// Depthwise, output row oy of channel c of image n into y_row (ow floats): the channel's
+// panel, K = kh x kw taps in order, weights as given [c][kh][kw].
+void depthwise_row(const Conv2dFastArgs& a, const float* x_img, int64_t c, int64_t oy, const int64_t* tap_off,
+                   float* panel, float* y_row) {
+  const Conv2dShape& s = a.s;
+  const int64_t len = a.panel_len;
+  const float* w = a.w + c * s.kh * s.kw;
+  bool row_ok[16];
+  for (int64_t u = 0; u < s.kh; ++u) {
+    const int64_t iy = oy * s.stride_h - s.pad_top + u * s.dil_h;
+    row_ok[u] = iy >= 0 && iy < s.ih;
+  }
+  build_panel(s, x_img, c, 1, oy, len, panel);
+  alignas(64) float tmp[16];
+  for (int64_t ox0 = 0; ox0 < s.ow; ox0 += kW) {
+    F acc(0.0f);
+    for (int64_t u = 0; u < s.kh; ++u) {
+      if (!row_ok[u]) continue;
+      const float* row = panel + u * s.stride_w * len + ox0;
+      for (int64_t v = 0; v < s.kw; ++v)
+        acc = simd::fma_exact<Arch>(F(w[u * s.kw + v]), F::load_unaligned(row + tap_off[v]), acc);
+    }
+    if (a.bias) acc = acc + F(a.bias[c]);
+    acc = activate(a.act, acc);
+    const int64_t count = std::min<int64_t>(kW, s.ow - ox0);
+    if (count == kW) {
+      acc.store_unaligned(y_row + ox0);
+    } else {
+      acc.store_aligned(tmp);
+      for (int64_t i = 0; i < count; ++i) y_row[ox0 + i] = tmp[i];
+    }
+  }
+}
+
+// Offsets of the kw taps of a panel row (phase and index after stride de-interleaving).
+void depthwise_taps(const Conv2dFastArgs& a, int64_t* tap_off) {
+  const Conv2dShape& s = a.s;
+  for (int64_t v = 0; v < s.kw; ++v)
+    tap_off[v] = ((v * s.dil_w) % s.stride_w) * a.panel_len + (v * s.dil_w) / s.stride_w;
+}
+
 void depthwise_rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float* panel) {
   const Conv2dShape& s = a.s;
-  const int64_t plane = s.oh * s.ow, len = a.panel_len, taps = s.kh * s.kw;
+  const int64_t plane = s.oh * s.ow;
   int64_t tap_off[16];
-  for (int64_t v = 0; v < s.kw; ++v) tap_off[v] = ((v * s.dil_w) % s.stride_w) * len + (v * s.dil_w) / s.stride_w;
+  depthwise_taps(a, tap_off);
   const float* x_img = a.x + n * s.ic * s.ih * s.iw;
-  alignas(64) float tmp[16];
-  for (int64_t c = 0; c < s.oc; ++c) {
-    const float* w = a.w + c * taps;
-    for (int64_t oy = row_begin; oy < row_end; ++oy) {
-      bool row_ok[16];
-      for (int64_t u = 0; u < s.kh; ++u) {
-        const int64_t iy = oy * s.stride_h - s.pad_top + u * s.dil_h;
-        row_ok[u] = iy >= 0 && iy < s.ih;
-      }
-      build_panel(s, x_img, c, 1, oy, len, panel);
-      float* y = a.y + (n * s.oc + c) * plane + oy * s.ow;
-      for (int64_t ox0 = 0; ox0 < s.ow; ox0 += kW) {
-        F acc(0.0f);
-        for (int64_t u = 0; u < s.kh; ++u) {
-          if (!row_ok[u]) continue;
-          const float* row = panel + u * s.stride_w * len + ox0;
-          for (int64_t v = 0; v < s.kw; ++v)
-            acc = simd::fma_exact<Arch>(F(w[u * s.kw + v]), F::load_unaligned(row + tap_off[v]), acc);
-        }
-        if (a.bias) acc = acc + F(a.bias[c]);
-        acc = activate(a.act, acc);
-        const int64_t count = std::min<int64_t>(kW, s.ow - ox0);
-        if (count == kW) {
-          acc.store_unaligned(y + ox0);
-        } else {
-          acc.store_aligned(tmp);
-          for (int64_t i = 0; i < count; ++i) y[ox0 + i] = tmp[i];
-        }
-      }
-    }
+  for (int64_t c = 0; c < s.oc; ++c)
+    for (int64_t oy = row_begin; oy < row_end; ++oy)
+      depthwise_row(a, x_img, c, oy, tap_off, panel, a.y + (n * s.oc + c) * plane + oy * s.ow);
+}
+
+// A depthwise convolution and the 1x1 that consumes it, per block of output rows: the
+// depthwise rows of every channel into a row buffer (L2-sized), then the 1x1 over the buffer
+// straight into the output — the depthwise tensor is never written. Same per-output
+// operations as running the two kernels one after the other, so the same bits.
+void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw, int64_t n, int64_t row_begin,
+                              int64_t row_end, float* scratch) {
+  const Conv2dShape& s = dw.s;
+  const int64_t rows = conv2d_fused_block_rows(s.ow, kW), block = rows * s.ow, plane = s.oh * s.ow;
+  float* panel = scratch;
+  float* buf = panel + conv2d_fast_scratch_floats(s, kW);
+  float* tail = buf + s.oc * block;
+  int64_t tap_off[16];
+  depthwise_taps(dw, tap_off);
+  const float* x_img = dw.x + n * s.ic * s.ih * s.iw;
+  float* y_img = pw.y + n * pw.s.oc * plane;
+  for (int64_t r0 = row_begin; r0 < row_end; r0 += rows) {
+    const int64_t r1 = std::min(r0 + rows, row_end);
+    for (int64_t c = 0; c < s.oc; ++c)
+      for (int64_t oy = r0; oy < r1; ++oy) depthwise_row(dw, x_img, c, oy, tap_off, panel, buf + c * block + (oy - r0) * s.ow);
+    pointwise_range(pw, buf, block, y_img + r0 * s.ow, plane, 0, (r1 - r0) * s.ow, tail);
   }
 }
 
@@ -238,7 +280,8 @@ const Conv2dFastTable* IRTRACK_ISA_FN(conv2d_fast_isa_table)() {
   // SSE4.2 has no fused multiply-add (xsimd emulates fma as a multiply and an add, two
   // roundings), so it could not match the reference's std::fma: that ISA runs the reference.
   if constexpr (std::is_same<Arch, xsimd::sse4_2>::value) return nullptr;
-  static const Conv2dFastTable table{IRTRACK_ISA_NAME, kMr, kW, &rows, &pointwise, &depthwise_rows};
+  static const Conv2dFastTable table{IRTRACK_ISA_NAME, kMr, kW, &rows, &pointwise, &depthwise_rows,
+                                     &depthwise_pointwise_rows};
   return &table;
 }
 

@@ -127,5 +127,59 @@ TEST(Conv2dFast, BitIdenticalToTheReferenceOnEveryIsa) {
   EXPECT_GT(tested, 0) << "no SIMD ISA available";
 }
 
+// The fused depthwise + 1x1 pair against the two reference convolutions in a row, bit for
+// bit: widths around the vector and pixel-block sizes (row blocks with and without a partial
+// 1x1 block), stride 1 and 2, odd heights, channel counts off the register block, both
+// activations, with and without biases, row ranges split as threads split them.
+TEST(Conv2dFast, FusedDepthwisePointwiseEqualsTheTwoReferenceConvolutions) {
+  int tested = 0;
+  uint32_t seed = 100;
+  for (Isa isa : available_isas()) {
+    const Conv2dFastTable* t = conv2d_fast_table(isa);
+    if (!t || isa == Isa::kScalar) continue;
+    ++tested;
+    const int64_t n = t->lanes;
+    for (int64_t w : {int64_t(1), n - 1, n + 1, 2 * n + 3, 3 * n, 5 * n + 1, 10 * n})
+      for (int64_t stride : {1, 2})
+        for (int64_t c : {int64_t(3), int64_t(12)}) {
+          SCOPED_TRACE(::testing::Message() << isa_name(isa) << " w=" << w << " stride=" << stride << " c=" << c);
+          Conv2dShape dw;
+          dw.n = 2; dw.ic = dw.oc = dw.groups = c; dw.ih = 7; dw.iw = w; dw.kh = dw.kw = 3;
+          dw.stride_h = dw.stride_w = stride; dw.pad_top = dw.pad_left = 1;
+          dw.oh = conv_out_size(dw.ih, 3, stride, 1, 1, 1);
+          dw.ow = conv_out_size(dw.iw, 3, stride, 1, 1, 1);
+          Conv2dShape pw;
+          pw.n = 2; pw.ic = c; pw.oc = 2 * c + 1; pw.ih = pw.oh = dw.oh; pw.iw = pw.ow = dw.ow;
+          ASSERT_TRUE(conv2d_is_depthwise(dw) && conv2d_is_pointwise(pw));
+          const auto x = random_vec(static_cast<size_t>(dw.n * c * dw.ih * dw.iw), seed++);
+          const auto wd = random_vec(static_cast<size_t>(c * 9), seed++);
+          const auto bd = random_vec(static_cast<size_t>(c), seed++);
+          const auto wp = random_vec(static_cast<size_t>(pw.oc * c), seed++);
+          const auto bp = random_vec(static_cast<size_t>(pw.oc), seed++);
+          const bool bias = seed % 2 == 0;
+          const Activation act_d = Activation::kSilu, act_p = seed % 3 == 0 ? Activation::kSigmoid : Activation::kNone;
+          const int64_t plane = dw.oh * dw.ow;
+          std::vector<float> mid(static_cast<size_t>(dw.n * c * plane)), want(static_cast<size_t>(pw.n * pw.oc * plane));
+          conv2d_reference(dw, x.data(), wd.data(), bias ? bd.data() : nullptr, act_d, mid.data(), 0, dw.n * c);
+          conv2d_reference(pw, mid.data(), wp.data(), bias ? bp.data() : nullptr, act_p, want.data(), 0, pw.n * pw.oc);
+          const std::vector<float> packed = conv2d_pack_weights(pw, wp.data(), t->mr);
+          std::vector<float> got(want.size() + 64, kGuard);
+          Conv2dFastArgs da, pa;
+          da.s = dw; da.x = x.data(); da.w = wd.data(); da.bias = bias ? bd.data() : nullptr; da.act = act_d;
+          da.panel_len = conv2d_fast_panel_len(dw, t->lanes);
+          pa.s = pw; pa.w = packed.data(); pa.bias = bias ? bp.data() : nullptr; pa.act = act_p; pa.y = got.data();
+          std::vector<float> scratch(static_cast<size_t>(conv2d_fused_scratch_floats(dw, pw, t->lanes)), kGuard);
+          for (int64_t img = 0; img < dw.n; ++img) {
+            const int64_t cut = dw.oh / 2 + 1;  // not on a row-block boundary
+            t->depthwise_pointwise_rows(da, pa, img, 0, std::min(cut, dw.oh), scratch.data());
+            t->depthwise_pointwise_rows(da, pa, img, std::min(cut, dw.oh), dw.oh, scratch.data());
+          }
+          ASSERT_EQ(0, std::memcmp(got.data(), want.data(), want.size() * sizeof(float)));
+          for (size_t i = want.size(); i < got.size(); ++i) ASSERT_EQ(got[i], kGuard) << "guard " << i - want.size();
+        }
+  }
+  EXPECT_GT(tested, 0) << "no SIMD ISA available";
+}
+
 }  // namespace
 }  // namespace irtrack

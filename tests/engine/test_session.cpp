@@ -12,6 +12,7 @@
 #include "engine/ops/conv_layers.h"
 #include "kernels/conv/conv2d_fast.h"
 #include "kernels/conv/winograd.h"
+#include "engine/runtime/conv_fusion.h"
 #include "engine/runtime/session.h"
 #include "tests/engine/graph_builder.h"
 #include "tests/engine/random_data.h"
@@ -296,6 +297,78 @@ TEST(ConvLayers, ListsEveryConvWithItsShapeAndPath) {
   }
   ConvPath unused;
   EXPECT_FALSE(parse_conv_path("im2col", &unused));
+}
+
+// Run-time depthwise + 1x1 fusion: only a pair whose middle tensor nothing else reads (and
+// that is no graph output) fuses; the fused session gives the reference kernels' bits at 1 and
+// 2 threads, and the middle tensor takes no arena bytes.
+Graph dw_pw_graph() {
+  Graph g;
+  const int32_t x = input(&g, "x", {1, 16, 9, 21});
+  const int32_t wd = fconst(&g, "wd", {16, 1, 3, 3}, random_vec(16 * 9, 11));
+  const int32_t bd = fconst(&g, "bd", {16}, random_vec(16, 12));
+  const int32_t wp = fconst(&g, "wp", {10, 16, 1, 1}, random_vec(10 * 16, 13));
+  const int32_t wd2 = fconst(&g, "wd2", {16, 1, 3, 3}, random_vec(16 * 9, 14));
+  const int32_t wp2 = fconst(&g, "wp2", {6, 16, 1, 1}, random_vec(6 * 16, 15));
+  const int32_t bp2 = fconst(&g, "bp2", {6}, random_vec(6, 16));
+  const int32_t m = activation(&g, "m"), y = activation(&g, "y"), m2 = activation(&g, "m2"), y2 = activation(&g, "y2");
+  for (auto* spec : {"/dw", "/dw2"}) {
+    const bool first = std::string(spec) == "/dw";
+    Node& d = first ? node(&g, "Conv", {x, wd, bd}, {m}, spec) : node(&g, "Conv", {x, wd2}, {m2}, spec);
+    d.attributes["pads"] = ints({1, 1, 1, 1});
+    d.attributes["group"] = integer(16);
+    d.attributes["activation"] = text("silu");
+  }
+  node(&g, "Conv", {m, wp}, {y}, "/pw").attributes["activation"] = text("sigmoid");
+  node(&g, "Conv", {m2, wp2, bp2}, {y2}, "/pw2");
+  output(&g, y, {1, 10, 9, 21});
+  output(&g, y2, {1, 6, 9, 21});
+  output(&g, m2, {1, 16, 9, 21});  // read by /pw2 and a graph output: must stay stored
+  return g;
+}
+
+TEST(ConvFusion, FusesOnlyPrivateDepthwisePointwisePairsAndKeepsTheBits) {
+  const auto x = random_vec(16 * 9 * 21, 17);
+  std::vector<std::vector<float>> want;
+  size_t ref_arena = 0;
+  {
+    Session ref;
+    ASSERT_TRUE(ref.load_graph(dw_pw_graph(), SessionOptions()).ok());
+    ASSERT_TRUE(ref.set_input(0, DType::kFloat32, {1, 16, 9, 21}, x.data()).ok());
+    ASSERT_TRUE(ref.run().ok());
+    for (size_t i = 0; i < ref.output_count(); ++i) {
+      const auto* p = static_cast<const float*>(ref.output_data(i));
+      want.emplace_back(p, p + ref.output_info(i).count());
+    }
+    ref_arena = ref.arena_bytes();
+    KernelOptions fast;
+    fast.set = KernelSet::kFast;
+    const std::vector<FusedConvPair> pairs = find_depthwise_pointwise_pairs(ref.graph(), fast);
+    if (conv2d_fast_table(active_isa()) == nullptr) {
+      EXPECT_TRUE(pairs.empty());
+      return;  // no fast convolution here: nothing to fuse
+    }
+    ASSERT_EQ(1u, pairs.size());
+    EXPECT_EQ("/dw", ref.graph().nodes[static_cast<size_t>(pairs[0].dw)].name);
+    EXPECT_EQ("/pw", ref.graph().nodes[static_cast<size_t>(pairs[0].pw)].name);
+    EXPECT_TRUE(find_depthwise_pointwise_pairs(ref.graph(), KernelOptions()).empty());  // reference kernels
+  }
+  for (int threads : {1, 2}) {
+    Session s;
+    SessionOptions o;
+    o.kernels = KernelSet::kFast;
+    o.threads = threads;
+    ASSERT_TRUE(s.load_graph(dw_pw_graph(), o).ok());
+    ASSERT_TRUE(s.set_input(0, DType::kFloat32, {1, 16, 9, 21}, x.data()).ok());
+    for (int run = 0; run < 2; ++run) {
+      ASSERT_TRUE(s.run().ok());
+      for (size_t i = 0; i < want.size(); ++i)
+        ASSERT_EQ(0, std::memcmp(s.output_data(i), want[i].data(), want[i].size() * sizeof(float)))
+            << "output " << i << " at " << threads << " threads, run " << run;
+    }
+    // m (16 x 9 x 21 floats) has no bytes of its own any more.
+    EXPECT_LT(s.arena_bytes(), ref_arena);
+  }
 }
 
 }  // namespace

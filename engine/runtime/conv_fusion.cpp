@@ -1,0 +1,50 @@
+// Depthwise + 1x1 fusion at load time (see conv_fusion.h).
+#include "engine/runtime/conv_fusion.h"
+
+#include "engine/ops/conv_layers.h"
+
+namespace irtrack {
+
+std::vector<FusedConvPair> find_depthwise_pointwise_pairs(const Graph& g, const KernelOptions& options) {
+  const size_t nt = g.tensors.size();
+  std::vector<int> producer(nt, -1), reads(nt, 0);
+  for (size_t k = 0; k < g.nodes.size(); ++k) {
+    for (int32_t id : g.nodes[k].outputs) producer[static_cast<size_t>(id)] = static_cast<int>(k);
+    for (int32_t id : g.nodes[k].inputs)
+      if (id >= 0) ++reads[static_cast<size_t>(id)];
+  }
+  for (int32_t id : g.outputs) ++reads[static_cast<size_t>(id)];  // a graph output must be stored
+  std::vector<FusedConvPair> pairs;
+  for (size_t j = 0; j < g.nodes.size(); ++j) {
+    const Node& pw = g.nodes[j];
+    if (pw.op != "Conv" || pw.inputs.empty() || pw.inputs[0] < 0) continue;
+    const size_t t = static_cast<size_t>(pw.inputs[0]);
+    const int k = producer[t];
+    if (k < 0 || reads[t] != 1 || g.nodes[static_cast<size_t>(k)].outputs.size() != 1) continue;
+    const Node& dw = g.nodes[static_cast<size_t>(k)];
+    if (conv_node_path(g, pw, options) != ConvPath::kPointwise || conv_node_path(g, dw, options) != ConvPath::kDepthwise)
+      continue;
+    pairs.push_back({k, static_cast<int>(j)});
+  }
+  return pairs;
+}
+
+std::vector<NodeIo> fused_node_io(const Graph& g, const std::vector<FusedConvPair>& pairs) {
+  std::vector<NodeIo> io(g.nodes.size());
+  for (size_t k = 0; k < g.nodes.size(); ++k) {
+    io[k].inputs = g.nodes[k].inputs;
+    io[k].outputs = g.nodes[k].outputs;
+  }
+  const auto input_or_none = [](const Node& n, size_t i) { return i < n.inputs.size() ? n.inputs[i] : -1; };
+  for (const FusedConvPair& p : pairs) {
+    const Node& dw = g.nodes[static_cast<size_t>(p.dw)];
+    const Node& pw = g.nodes[static_cast<size_t>(p.pw)];
+    io[static_cast<size_t>(p.dw)].inputs = {dw.inputs[0], dw.inputs[1], input_or_none(dw, 2), pw.inputs[1],
+                                            input_or_none(pw, 2)};
+    io[static_cast<size_t>(p.dw)].outputs = pw.outputs;
+    io[static_cast<size_t>(p.pw)] = NodeIo();
+  }
+  return io;
+}
+
+}  // namespace irtrack
