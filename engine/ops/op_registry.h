@@ -65,6 +65,10 @@ struct OpDef {
   Status (*create)(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out);
   // Floating-point operations of one run (multiply-add = 2); 0 for data movement.
   int64_t (*flops)(const Graph& g, const Node& n);
+  // The input whose bytes the output may take over when that input dies at this node (the
+  // memory plan's in-place ops), or -1. Only for kernels that read element i of that input
+  // before writing element i of the output and nothing of it after (elementwise, copies).
+  int (*inplace)(const Graph& g, const Node& n) = nullptr;
 };
 
 // Null when the engine does not run `op`.

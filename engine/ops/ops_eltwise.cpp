@@ -81,6 +81,19 @@ Status create_binary(const Graph&, const Node&, const KernelOptions&, std::uniqu
   return Status::Ok();
 }
 
+// In place over an input with the output's shape and dtype (not a broadcast one).
+int inplace_binary(const Graph& g, const Node& n) {
+  const TensorInfo& o = g.tensors[static_cast<size_t>(n.outputs[0])];
+  for (int i = 0; i < 2; ++i) {
+    const TensorInfo* x = input_tensor(g, n, static_cast<size_t>(i));
+    if (x && x->shape == o.shape && x->dtype == o.dtype) return i;
+  }
+  return -1;
+}
+
+// Same shape and dtype by construction (activations, Identity, the reshaping ops' copies).
+int inplace_first(const Graph&, const Node&) { return 0; }
+
 int64_t flops_binary(const Graph& g, const Node& n) {
   const TensorInfo& o = g.tensors[static_cast<size_t>(n.outputs[0])];
   return o.dtype == DType::kFloat32 ? o.count() : 0;
@@ -261,13 +274,13 @@ Status create_cast(const Graph&, const Node& n, const KernelOptions&, std::uniqu
 }  // namespace
 
 void register_eltwise_ops(std::vector<OpDef>* ops) {
-  ops->push_back({"Add", infer_binary, create_binary<BinaryOp::kAdd>, flops_binary});
-  ops->push_back({"Sub", infer_binary, create_binary<BinaryOp::kSub>, flops_binary});
-  ops->push_back({"Mul", infer_binary, create_binary<BinaryOp::kMul>, flops_binary});
-  ops->push_back({"Div", infer_binary, create_binary<BinaryOp::kDiv>, flops_binary});
-  ops->push_back({"Sigmoid", infer_unary_float, create_activation<Activation::kSigmoid>, flops_activation});
-  ops->push_back({"SiLU", infer_unary_float, create_activation<Activation::kSilu>, flops_activation});
-  ops->push_back({"Identity", infer_identity, create_copy, nullptr});
+  ops->push_back({"Add", infer_binary, create_binary<BinaryOp::kAdd>, flops_binary, inplace_binary});
+  ops->push_back({"Sub", infer_binary, create_binary<BinaryOp::kSub>, flops_binary, inplace_binary});
+  ops->push_back({"Mul", infer_binary, create_binary<BinaryOp::kMul>, flops_binary, inplace_binary});
+  ops->push_back({"Div", infer_binary, create_binary<BinaryOp::kDiv>, flops_binary, inplace_binary});
+  ops->push_back({"Sigmoid", infer_unary_float, create_activation<Activation::kSigmoid>, flops_activation, inplace_first});
+  ops->push_back({"SiLU", infer_unary_float, create_activation<Activation::kSilu>, flops_activation, inplace_first});
+  ops->push_back({"Identity", infer_identity, create_copy, nullptr, inplace_first});
   ops->push_back({"Cast", infer_cast, create_cast, nullptr});
 }
 

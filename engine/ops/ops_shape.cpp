@@ -43,6 +43,8 @@ Status create_shape_op(const Graph& g, const Node& n, const KernelOptions&, std:
 }
 
 Status create_copy_op(const Graph&, const Node&, const KernelOptions&, std::unique_ptr<OpKernel>* out) { return create_copy_kernel(out); }
+// The reshaping ops' output is the input's bytes: in place, the copy is skipped.
+int inplace_copy(const Graph&, const Node&) { return 0; }
 
 Status infer_reshape(const Graph& g, const Node& n, std::vector<TensorType>* outs) {
   IRTRACK_RETURN_IF_ERROR(check_arity(n, 2, 2, 1));
@@ -157,10 +159,10 @@ Status infer_unsqueeze(const Graph& g, const Node& n, std::vector<TensorType>* o
 
 void register_shape_ops(std::vector<OpDef>* ops) {
   ops->push_back({"Shape", infer_shape_op, create_shape_op, nullptr});
-  ops->push_back({"Reshape", infer_reshape, create_copy_op, nullptr});
-  ops->push_back({"Flatten", infer_flatten, create_copy_op, nullptr});
-  ops->push_back({"Squeeze", infer_squeeze, create_copy_op, nullptr});
-  ops->push_back({"Unsqueeze", infer_unsqueeze, create_copy_op, nullptr});
+  ops->push_back({"Reshape", infer_reshape, create_copy_op, nullptr, inplace_copy});
+  ops->push_back({"Flatten", infer_flatten, create_copy_op, nullptr, inplace_copy});
+  ops->push_back({"Squeeze", infer_squeeze, create_copy_op, nullptr, inplace_copy});
+  ops->push_back({"Unsqueeze", infer_unsqueeze, create_copy_op, nullptr, inplace_copy});
 }
 
 }  // namespace irtrack

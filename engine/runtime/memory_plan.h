@@ -4,7 +4,10 @@
 // survive for the next run and outputs until read); tensors whose
 // lifetimes are disjoint may share bytes. Placement is greedy by size (largest first, each at
 // the lowest 64-byte aligned offset that overlaps no live-interval neighbour), as TFLite's
-// arena planner does. `share = false` gives every tensor its own bytes (for --dump-all).
+// arena planner does. In-place ops (OpDef::inplace: elementwise ops, activations, reshapes)
+// let their output take over an input that dies at that node, so the pair is one block and
+// a reshape's copy disappears. `share = false` gives every tensor its own bytes (for
+// --dump-all).
 #pragma once
 
 #include <cstddef>
@@ -21,6 +24,9 @@ struct MemoryPlan {
   std::vector<int64_t> offset;  // per tensor; -1 for constants and unused tensors
   size_t arena_bytes = 0;       // the peak: bytes the arena needs
   size_t unshared_bytes = 0;    // what the same tensors would take without sharing
+  int in_place = 0;             // outputs that took over their input's bytes (in-place ops)
+  size_t live_peak_bytes = 0;   // the most bytes live at one step (no placement needs less)
+  int live_peak_step = -1;      // that step's node index (-1: before the first node)
 };
 
 // What one node step reads and writes, where the executor differs from the graph's nodes

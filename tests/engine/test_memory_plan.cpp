@@ -1,4 +1,5 @@
-// The arena plan: tensors whose lifetimes overlap never share bytes; disjoint ones do.
+// The arena plan: tensors whose lifetimes overlap never share bytes; disjoint ones do; an
+// in-place op's output takes over the input that dies at it, never a graph input's bytes.
 #include <gtest/gtest.h>
 
 #include "engine/runtime/memory_plan.h"
@@ -9,25 +10,25 @@ namespace {
 
 using namespace testing_graph;
 
-// x -> Sigmoid -> t1 -> Sigmoid -> t2 -> Sigmoid -> t3 -> Sigmoid -> y, all [1, 16] float32.
-Graph chain() {
+// x -> op -> t1 -> op -> t2 -> op -> t3 -> op -> y, all [1, 16] float32.
+Graph chain(const char* op) {
   Graph g;
   int32_t prev = input(&g, "x", {1, 16});
   for (int i = 1; i <= 3; ++i) {
     const int32_t t = activation(&g, "t" + std::to_string(i));
     g.tensors[static_cast<size_t>(t)].shape = {1, 16};
-    node(&g, "Sigmoid", {prev}, {t});
+    node(&g, op, {prev}, {t});
     prev = t;
   }
   const int32_t y = activation(&g, "y");
   g.tensors[static_cast<size_t>(y)].shape = {1, 16};
-  node(&g, "Sigmoid", {prev}, {y});
+  node(&g, op, {prev}, {y});
   output(&g, y, {1, 16});
   return g;
 }
 
 TEST(MemoryPlan, ChainSharesDisjointLifetimes) {
-  const Graph g = chain();
+  const Graph g = chain("Softmax");  // not an in-place op
   const MemoryPlan p = plan_memory(g, true);
   // Each tensor is 64 bytes. Steps: x [-1, end], t1 [0, 1], t2 [1, 2], t3 [2, 3], y [3, end]:
   // t1 and t3 share, t2 and y share — 3 blocks, not 5.
@@ -59,7 +60,8 @@ TEST(MemoryPlan, OverlappingLifetimesNeverShareOnABranchyGraph) {
   node(&g, "Add", {d, x}, {y});
   output(&g, y, {1, 1000});
   const MemoryPlan p = plan_memory(g, true);
-  // a lives [0, 3]: it overlaps b, c and d, so it shares with none of them.
+  // a lives [0, 3]: it overlaps b and c, so it shares with neither; the Adds and the second
+  // Sigmoid are in place (c takes b's bytes, d a's, y d's), x is a graph input and kept.
   const size_t bytes = 4000;
   auto overlap = [&](int32_t i, int32_t j) {
     const int64_t oi = p.offset[static_cast<size_t>(i)], oj = p.offset[static_cast<size_t>(j)];
@@ -67,15 +69,63 @@ TEST(MemoryPlan, OverlappingLifetimesNeverShareOnABranchyGraph) {
   };
   EXPECT_FALSE(overlap(a, b));
   EXPECT_FALSE(overlap(a, c));
-  EXPECT_FALSE(overlap(a, d));
   EXPECT_FALSE(overlap(x, y));
   EXPECT_FALSE(overlap(c, d));
-  EXPECT_TRUE(overlap(b, d) || overlap(b, y) || overlap(c, y));  // something is reused
-  EXPECT_LT(p.arena_bytes, p.unshared_bytes);
+  EXPECT_FALSE(overlap(x, a));
+  EXPECT_EQ(p.offset[static_cast<size_t>(b)], p.offset[static_cast<size_t>(c)]);
+  EXPECT_EQ(p.offset[static_cast<size_t>(a)], p.offset[static_cast<size_t>(d)]);
+  EXPECT_EQ(p.offset[static_cast<size_t>(d)], p.offset[static_cast<size_t>(y)]);
+  EXPECT_EQ(3, p.in_place);
+  const size_t block = 4032;  // 4000 rounded up to the 64-byte alignment
+  EXPECT_EQ(3u * block, p.arena_bytes);  // x, {a, d, y}, {b, c}
+  EXPECT_EQ(3u * block, p.live_peak_bytes);
   for (int64_t o : p.offset)
     if (o >= 0) {
       EXPECT_EQ(o % static_cast<int64_t>(kArenaAlignment), 0);
     }
+}
+
+TEST(MemoryPlan, InPlaceChainIsOneBlockButNeverTakesTheGraphInput) {
+  const Graph g = chain("Sigmoid");
+  const MemoryPlan p = plan_memory(g, true);
+  // t1 = sigmoid(x) cannot overwrite x (the next run reads it again); t2, t3 and y each take
+  // over the tensor that dies at their node: two 64-byte blocks.
+  EXPECT_EQ(3, p.in_place);
+  EXPECT_EQ(2u * 64, p.arena_bytes);
+  EXPECT_NE(p.offset[0], p.offset[1]);
+  EXPECT_EQ(p.offset[1], p.offset[2]);
+  EXPECT_EQ(p.offset[2], p.offset[3]);
+  EXPECT_EQ(p.offset[3], p.offset[4]);
+  // Without sharing (--dump-all) nothing is in place.
+  const MemoryPlan u = plan_memory(g, false);
+  EXPECT_EQ(0, u.in_place);
+  EXPECT_EQ(u.arena_bytes, u.unshared_bytes);
+}
+
+TEST(MemoryPlan, InPlaceOnlyOverAFullShapeInputThatDiesThere) {
+  Graph g;
+  const int32_t x = input(&g, "x", {4, 16});
+  auto act = [&](const char* n, std::vector<int64_t> shape) {
+    const int32_t t = activation(&g, n);
+    g.tensors[static_cast<size_t>(t)].shape = std::move(shape);
+    return t;
+  };
+  const int32_t r = act("row", {1, 16}), a = act("a", {4, 16}), b = act("b", {4, 16}), c = act("c", {4, 16});
+  const int32_t y = act("y", {4, 16});
+  // (The planner reads the shapes as given; no shape inference runs here.)
+  node(&g, "Softmax", {x}, {a});  // 0
+  node(&g, "Slice", {x}, {r});    // 1: a [1, 16] row
+  node(&g, "Add", {r, a}, {b});   // 2: in place over a (input 1), not over the broadcast row
+  node(&g, "Mul", {b, b}, {c});   // 3: b is read again at node 4, so c cannot take it...
+  node(&g, "Add", {c, b}, {y});   // 4: both die here: y takes input 0's (c's) bytes
+  output(&g, y, {4, 16});
+  const MemoryPlan p = plan_memory(g, true);
+  auto off = [&](int32_t t) { return p.offset[static_cast<size_t>(t)]; };
+  EXPECT_EQ(off(a), off(b));
+  EXPECT_NE(off(b), off(c));
+  EXPECT_EQ(off(c), off(y));
+  EXPECT_NE(off(r), off(b));
+  EXPECT_EQ(2, p.in_place);
 }
 
 }  // namespace
