@@ -212,8 +212,29 @@ void depthwise_row(const Conv2dFastArgs& a, const float* x_img, int64_t c, int64
     row_ok[u] = iy >= 0 && iy < s.ih;
   }
   build_panel(s, x_img, c, 1, oy, len, panel);
+  // Four vectors at a time: four independent fma chains (a 9-tap chain alone waits on the
+  // fma latency every tap), then their activations side by side.
+  constexpr int kDwNv = 4;
+  int64_t ox0 = 0;
+  for (; ox0 + kDwNv * kW <= s.ow; ox0 += kDwNv * kW) {
+    F acc[kDwNv];
+    for (int j = 0; j < kDwNv; ++j) acc[j] = F(0.0f);
+    for (int64_t u = 0; u < s.kh; ++u) {
+      if (!row_ok[u]) continue;
+      const float* row = panel + u * s.stride_w * len + ox0;
+      for (int64_t v = 0; v < s.kw; ++v) {
+        const F wv(w[u * s.kw + v]);
+        for (int j = 0; j < kDwNv; ++j)
+          acc[j] = simd::fma_exact<Arch>(wv, F::load_unaligned(row + tap_off[v] + j * kW), acc[j]);
+      }
+    }
+    for (int j = 0; j < kDwNv; ++j) {
+      if (a.bias) acc[j] = acc[j] + F(a.bias[c]);
+      activate(a.act, acc[j]).store_unaligned(y_row + ox0 + j * kW);
+    }
+  }
   alignas(64) float tmp[16];
-  for (int64_t ox0 = 0; ox0 < s.ow; ox0 += kW) {
+  for (; ox0 < s.ow; ox0 += kW) {
     F acc(0.0f);
     for (int64_t u = 0; u < s.kh; ++u) {
       if (!row_ok[u]) continue;

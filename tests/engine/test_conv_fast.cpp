@@ -97,6 +97,8 @@ std::vector<Case> policy(int lanes) {
     cases.push_back({6, 7, w + 4, 6, 3, 3, 2, 1, 1, 1, 1, 1, 6});  // depthwise stride 2
     cases.push_back({4, 9, w + 4, 6, 3, 3, 2, 1, 1, 1, 1, 1, 1});  // stride 2
   }
+  cases.push_back({5, 4, 4 * n + 3, 5, 3, 3, 1, 1, 1, 1, 1, 1, 5});  // depthwise, 4-vector blocks + tail
+  cases.push_back({3, 5, 8 * n + 9, 3, 3, 3, 2, 1, 1, 1, 1, 1, 3});  // the same at stride 2
   cases.push_back({4, 16, 2 * n + 8, 5, 2, 2, 2, 0, 0, 0, 0, 1, 1});  // AFPN 2x2 stride 2
   cases.push_back({3, 16, 4 * n, 5, 4, 4, 4, 0, 0, 0, 0, 1, 1});      // 4x4 stride 4
   cases.push_back({2, 16, 8 * n, 3, 8, 8, 8, 0, 0, 0, 0, 1, 1});      // 8x8 stride 8
