@@ -23,6 +23,7 @@ add_library(irtrack_kernels STATIC
   conv/winograd_reference.cpp
   pool/maxpool_reference.cpp
   pool/maxpool_fast.cpp
+  resize/resize_fast.cpp
   resize/resize_reference.cpp
   softmax/softmax_reference.cpp
   softmax/softmax_fast.cpp
@@ -35,6 +36,7 @@ irtrack_add_isa_variants(irtrack_kernels conv/conv2d_fast_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels conv/winograd_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels softmax/softmax_fast_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels pool/maxpool_fast_simd.cpp)
+irtrack_add_isa_variants(irtrack_kernels resize/resize_fast_simd.cpp)
 target_include_directories(irtrack_kernels PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(irtrack_kernels PUBLIC ${IRTRACK_ISA_DEFINITIONS})
 find_package(Threads REQUIRED)

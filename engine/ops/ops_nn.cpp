@@ -9,6 +9,7 @@
 #include "engine/ops/window_geometry.h"
 #include "kernels/gemm/matmul_reference.h"
 #include "kernels/pool/maxpool_fast.h"
+#include "kernels/resize/resize_fast.h"
 #include "kernels/pool/maxpool_reference.h"
 #include "kernels/resize/resize_reference.h"
 #include "kernels/softmax/softmax_fast.h"
@@ -162,13 +163,45 @@ class ResizeKernel : public OpKernel {
   ResizeAxisTaps th_, tw_;
 };
 
-Status create_resize(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
+// The SIMD resize (kernels/resize/resize_fast.h): bit-identical to ResizeKernel, with two
+// rows of per-thread scratch.
+class FastResizeKernel : public OpKernel {
+ public:
+  FastResizeKernel(const ResizeFastTable* t, bool linear, ResizeAxisTaps th, ResizeAxisTaps tw, int threads)
+      : t_(t), linear_(linear), th_(std::move(th)), tw_(std::move(tw)), threads_(threads),
+        per_thread_(static_cast<size_t>(resize_fast_scratch_floats(static_cast<int64_t>(tw_.i0.size())))) {}
+  size_t scratch_floats() const override { return per_thread_ * static_cast<size_t>(threads_); }
+  void bind_scratch(float* scratch) override { scratch_ = scratch; }
+  Status run(const TensorRef* in, size_t, const TensorRef* out, size_t, ThreadPool* pool) override {
+    const NdShape& xs = in[0].shape;
+    const int64_t ih = xs.d[xs.rank - 2], iw = xs.d[xs.rank - 1];
+    const int64_t planes = xs.count() / (ih * iw);
+    parallel_rows(pool, planes, out[0].shape.count() * 4, [&](size_t b, size_t e, int thread) {
+      t_->resize2d(linear_, th_, tw_, in[0].as<const float>(), ih, iw, out[0].as<float>(), static_cast<int64_t>(b),
+                   static_cast<int64_t>(e), scratch_ + static_cast<size_t>(thread % threads_) * per_thread_);
+    });
+    return Status::Ok();
+  }
+
+ private:
+  const ResizeFastTable* t_;
+  bool linear_;
+  ResizeAxisTaps th_, tw_;
+  int threads_;
+  size_t per_thread_;
+  float* scratch_ = nullptr;
+};
+
+Status create_resize(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out) {
   ResizeParams p;
   IRTRACK_RETURN_IF_ERROR(resize_params(g, n, &p));
   const auto& xs = input_tensor(g, n, 0)->shape;
   const size_t r = xs.size();
-  out->reset(new ResizeKernel(p.linear, resize_axis_taps(p.linear, p.coord, p.nearest, xs[r - 2], p.out_shape[r - 2], p.scale_h),
-                              resize_axis_taps(p.linear, p.coord, p.nearest, xs[r - 1], p.out_shape[r - 1], p.scale_w)));
+  ResizeAxisTaps th = resize_axis_taps(p.linear, p.coord, p.nearest, xs[r - 2], p.out_shape[r - 2], p.scale_h);
+  ResizeAxisTaps tw = resize_axis_taps(p.linear, p.coord, p.nearest, xs[r - 1], p.out_shape[r - 1], p.scale_w);
+  const ResizeFastTable* fast = k.set == KernelSet::kFast ? resize_fast_table(active_isa()) : nullptr;
+  if (fast) out->reset(new FastResizeKernel(fast, p.linear, std::move(th), std::move(tw), std::max(k.threads, 1)));
+  else out->reset(new ResizeKernel(p.linear, std::move(th), std::move(tw)));
   return Status::Ok();
 }
 
