@@ -59,6 +59,12 @@ struct KernelOptions {
   bool winograd = true;
 };
 
+// Where a view op's tensors lie inside one another (memory plan; see OpDef::views).
+struct ViewSpec {
+  bool inputs_in_output = false;  // true: Concat (inputs inside the output); false: Split
+  std::vector<int64_t> offsets;   // byte offset of each input (Concat) / output (Split)
+};
+
 struct OpDef {
   const char* op;
   Status (*infer)(const Graph& g, const Node& n, std::vector<TensorType>* outs);
@@ -69,6 +75,10 @@ struct OpDef {
   // memory plan's in-place ops), or -1. Only for kernels that read element i of that input
   // before writing element i of the output and nothing of it after (elementwise, copies).
   int (*inplace)(const Graph& g, const Node& n) = nullptr;
+  // View ops: when the pieces are contiguous byte ranges of the whole (every axis before the
+  // cut has size 1), fills their offsets and returns true; the memory plan may then place the
+  // pieces inside the whole, and the kernel's copies become no-ops (source == destination).
+  bool (*views)(const Graph& g, const Node& n, ViewSpec* spec) = nullptr;
 };
 
 // Null when the engine does not run `op`.

@@ -61,8 +61,11 @@ class ConcatKernel : public OpKernel {
     for (size_t i = 0; i < n_in; ++i) {
       const size_t block = static_cast<size_t>(in[i].shape.d[axis_] * inner) * es;
       const uint8_t* src = in[i].as<const uint8_t>();
-      for (int64_t o = 0; o < outer; ++o)
-        if (block) std::memcpy(dst + static_cast<size_t>(o) * out_block + at, src + static_cast<size_t>(o) * block, block);
+      for (int64_t o = 0; o < outer; ++o) {
+        uint8_t* to = dst + static_cast<size_t>(o) * out_block + at;
+        const uint8_t* from = src + static_cast<size_t>(o) * block;
+        if (block && to != from) std::memcpy(to, from, block);  // equal: the plan placed it there
+      }
       at += block;
     }
     return Status::Ok();
@@ -71,6 +74,33 @@ class ConcatKernel : public OpKernel {
  private:
   int64_t axis_;
 };
+
+// Byte offsets of consecutive pieces along `axis` of a tensor with shape `whole`, when every
+// axis before it has size 1 (each piece is then one contiguous range).
+bool piece_offsets(const std::vector<int64_t>& whole, DType dt, int64_t axis, const std::vector<int64_t>& sizes,
+                   std::vector<int64_t>* offsets) {
+  for (int64_t j = 0; j < axis; ++j)
+    if (whole[static_cast<size_t>(j)] != 1) return false;
+  int64_t inner = static_cast<int64_t>(dtype_size(dt));
+  for (size_t j = static_cast<size_t>(axis) + 1; j < whole.size(); ++j) inner *= whole[j];
+  offsets->clear();
+  int64_t at = 0;
+  for (int64_t s : sizes) {
+    offsets->push_back(at);
+    at += s * inner;
+  }
+  return true;
+}
+
+bool views_concat(const Graph& g, const Node& n, ViewSpec* spec) {
+  const TensorInfo& o = g.tensors[static_cast<size_t>(n.outputs[0])];
+  int64_t axis;
+  if (!normalize_axis(n, attr_int(n, "axis", 0), static_cast<int64_t>(o.shape.size()), &axis).ok()) return false;
+  std::vector<int64_t> sizes;
+  for (size_t i = 0; i < n.inputs.size(); ++i) sizes.push_back(input_tensor(g, n, i)->shape[static_cast<size_t>(axis)]);
+  spec->inputs_in_output = true;
+  return piece_offsets(o.shape, o.dtype, axis, sizes, &spec->offsets);
+}
 
 Status create_concat(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   int64_t axis;
@@ -139,8 +169,11 @@ class SplitKernel : public OpKernel {
     for (size_t i = 0; i < n_out; ++i) {
       const size_t block = static_cast<size_t>(out[i].shape.d[axis_] * inner) * es;
       uint8_t* dst = out[i].as<uint8_t>();
-      for (int64_t o = 0; o < outer; ++o)
-        if (block) std::memcpy(dst + static_cast<size_t>(o) * block, src + static_cast<size_t>(o) * in_block + at, block);
+      for (int64_t o = 0; o < outer; ++o) {
+        uint8_t* to = dst + static_cast<size_t>(o) * block;
+        const uint8_t* from = src + static_cast<size_t>(o) * in_block + at;
+        if (block && to != from) std::memcpy(to, from, block);  // equal: the plan placed it there
+      }
       at += block;
     }
     return Status::Ok();
@@ -149,6 +182,15 @@ class SplitKernel : public OpKernel {
  private:
   int64_t axis_;
 };
+
+bool views_split(const Graph& g, const Node& n, ViewSpec* spec) {
+  int64_t axis;
+  std::vector<int64_t> sizes;
+  if (!split_sizes(g, n, &axis, &sizes).ok()) return false;
+  const TensorInfo* x = input_tensor(g, n, 0);
+  spec->inputs_in_output = false;
+  return piece_offsets(x->shape, x->dtype, axis, sizes, &spec->offsets);
+}
 
 Status create_split(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   int64_t axis;
@@ -379,8 +421,8 @@ Status create_gather(const Graph& g, const Node& n, const KernelOptions&, std::u
 }  // namespace
 
 void register_movement_ops(std::vector<OpDef>* ops) {
-  ops->push_back({"Concat", infer_concat, create_concat, nullptr});
-  ops->push_back({"Split", infer_split, create_split, nullptr});
+  ops->push_back({"Concat", infer_concat, create_concat, nullptr, nullptr, views_concat});
+  ops->push_back({"Split", infer_split, create_split, nullptr, nullptr, views_split});
   ops->push_back({"Slice", infer_slice, create_slice, nullptr});
   ops->push_back({"Transpose", infer_transpose, create_transpose, nullptr});
   ops->push_back({"Expand", infer_expand, create_expand, nullptr});

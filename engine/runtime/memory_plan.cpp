@@ -36,34 +36,101 @@ MemoryPlan plan_memory(const Graph& g, bool share, const std::vector<NodeIo>* io
   MemoryPlan plan;
   plan.offset.assign(nt, -1);
   std::vector<size_t> bytes(nt, 0);
+  std::vector<int64_t> raw(nt, 0);  // exact bytes (bytes: rounded up to the alignment)
   std::vector<char> stored(nt, 0);
   for (size_t i = 0; i < nt; ++i) {
     const TensorInfo& t = g.tensors[i];
     if (t.kind == TensorKind::kConstant || last[i] == -2) continue;
-    bytes[i] = align_up(std::max<size_t>(static_cast<size_t>(t.count()) * dtype_size(t.dtype), 1));
+    raw[i] = t.count() * static_cast<int64_t>(dtype_size(t.dtype));
+    bytes[i] = align_up(std::max<size_t>(static_cast<size_t>(raw[i]), 1));
     plan.unshared_bytes += bytes[i];
     stored[i] = 1;
   }
-  // In-place ops: the output joins the group of the input it may overwrite when that input
-  // dies at this node (graph inputs never: the next run reads them again). A group is a chain
-  // of tensors whose lifetimes meet at one node each, placed as one block.
-  std::vector<size_t> group(nt);
-  for (size_t i = 0; i < nt; ++i) group[i] = i;
-  std::vector<char> is_input(nt, 0);
+  // Aliases form a forest: parent[t] >= 0 puts t's bytes at byte rel[t] inside its parent's.
+  // View links (Split outputs inside their input, Concat inputs inside their output) and
+  // in-place links (an output over the input that dies at its node, rel 0) both join a
+  // group; a group is placed as one block, live over the union of its members' lifetimes.
+  std::vector<int64_t> parent(nt, -1), rel(nt, 0);
+  std::vector<char> has_children(nt, 0), view_link(nt, 0), is_input(nt, 0);
   for (int32_t id : g.inputs) is_input[static_cast<size_t>(id)] = 1;
+  const auto root_of = [&](size_t t, int64_t* off) {
+    int64_t o = 0;
+    for (; parent[t] >= 0; t = static_cast<size_t>(parent[t])) o += rel[t];
+    *off = o;
+    return t;
+  };
+  const auto fresh = [&](int32_t t) { return t >= 0 && stored[static_cast<size_t>(t)] && parent[static_cast<size_t>(t)] < 0 && !has_children[static_cast<size_t>(t)]; };
+  const auto link = [&](size_t child, size_t to, int64_t at, bool view) {
+    parent[child] = static_cast<int64_t>(to);
+    rel[child] = at;
+    view_link[child] = view;
+    has_children[to] = 1;
+  };
   for (int k = 0; share && k < end; ++k) {
     const Node& n = g.nodes[static_cast<size_t>(k)];
     if (io && ((*io)[static_cast<size_t>(k)].inputs != n.inputs || (*io)[static_cast<size_t>(k)].outputs != n.outputs))
       continue;  // a fused step: not the node's own kernel
     const OpDef* d = find_op(n.op);
-    if (!d || !d->inplace || n.outputs.size() != 1) continue;
+    if (!d) continue;
+    ViewSpec v;
+    if (d->views && d->views(g, n, &v)) {
+      if (!v.inputs_in_output) {
+        // Split: each fresh output becomes a slice of the input.
+        const int32_t x = n.inputs.empty() ? -1 : n.inputs[0];
+        if (x < 0 || !stored[static_cast<size_t>(x)]) continue;
+        for (size_t j = 0; j < n.outputs.size() && j < v.offsets.size(); ++j)
+          if (fresh(n.outputs[j])) {
+            link(static_cast<size_t>(n.outputs[j]), static_cast<size_t>(x), v.offsets[j], true);
+            ++plan.views;
+          }
+        continue;
+      }
+      // Concat: every input's group root goes where that input's slice of the output begins,
+      // if all fit, none overlap and shared roots agree; else the copies stay.
+      const int32_t o = n.outputs.empty() ? -1 : n.outputs[0];
+      if (!fresh(o) || v.offsets.size() != n.inputs.size()) continue;
+      std::vector<std::pair<size_t, int64_t>> roots;  // root, its byte offset in o
+      bool ok = true;
+      for (size_t i = 0; ok && i < n.inputs.size(); ++i) {
+        const int32_t t = n.inputs[i];
+        if (t < 0 || !stored[static_cast<size_t>(t)]) {
+          ok = false;
+          break;
+        }
+        int64_t in_root = 0;
+        const size_t r = root_of(static_cast<size_t>(t), &in_root);
+        const int64_t at = v.offsets[i] - in_root;
+        if (is_input[r] || r == static_cast<size_t>(o) || at < 0 || at + raw[r] > raw[static_cast<size_t>(o)]) ok = false;
+        for (const auto& q : roots)
+          if (q.first == r && q.second != at) ok = false;
+        if (ok && std::none_of(roots.begin(), roots.end(), [&](const auto& q) { return q.first == r; })) roots.emplace_back(r, at);
+      }
+      for (size_t a = 0; ok && a < roots.size(); ++a)
+        for (size_t b = 0; b < a; ++b)
+          if (roots[a].second < roots[b].second + raw[roots[b].first] && roots[b].second < roots[a].second + raw[roots[a].first])
+            ok = false;
+      if (!ok) continue;
+      for (const auto& q : roots) link(q.first, static_cast<size_t>(o), q.second, true);
+      plan.views += static_cast<int>(n.inputs.size());
+      continue;
+    }
+    // In-place: the output joins the group of the input it may overwrite when that input dies
+    // here (graph inputs never: the next run reads them again), if nothing else lives in those
+    // bytes: the input has no slices of its own and no view link above it.
+    if (!d->inplace || n.outputs.size() != 1 || !fresh(n.outputs[0])) continue;
     const int i = d->inplace(g, n);
     if (i < 0 || static_cast<size_t>(i) >= n.inputs.size() || n.inputs[static_cast<size_t>(i)] < 0) continue;
     const size_t a = static_cast<size_t>(n.inputs[static_cast<size_t>(i)]), o = static_cast<size_t>(n.outputs[0]);
-    if (!stored[a] || !stored[o] || is_input[a] || last[a] != k || bytes[a] != bytes[o]) continue;
-    group[o] = group[a];
+    if (!stored[a] || is_input[a] || has_children[a] || last[a] != k || bytes[a] != bytes[o]) continue;
+    bool under_view = false;
+    for (size_t t = a; parent[t] >= 0; t = static_cast<size_t>(parent[t])) under_view = under_view || view_link[t];
+    if (under_view) continue;
+    link(o, a, 0, false);
     ++plan.in_place;
   }
+  std::vector<size_t> group(nt);
+  std::vector<int64_t> group_off(nt, 0);
+  for (size_t i = 0; i < nt; ++i) group[i] = stored[i] ? root_of(i, &group_off[i]) : i;
   // Groups: interval and size over their members.
   std::vector<int> gfirst(nt, end + 1), glast(nt, -2);
   std::vector<size_t> gbytes(nt, 0), order;
@@ -102,7 +169,7 @@ MemoryPlan plan_memory(const Graph& g, bool share, const std::vector<NodeIo>* io
     placed.push_back(i);
   }
   for (size_t i = 0; i < nt; ++i)
-    if (stored[i]) plan.offset[i] = plan.offset[group[i]];
+    if (stored[i]) plan.offset[i] = plan.offset[group[i]] + group_off[i];
   // The lower bound any placement has: the most bytes live at one step.
   for (int k = -1; k <= end; ++k) {
     size_t live = 0;

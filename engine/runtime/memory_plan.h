@@ -25,6 +25,7 @@ struct MemoryPlan {
   size_t arena_bytes = 0;       // the peak: bytes the arena needs
   size_t unshared_bytes = 0;    // what the same tensors would take without sharing
   int in_place = 0;             // outputs that took over their input's bytes (in-place ops)
+  int views = 0;                // Split outputs / Concat inputs placed inside their whole
   size_t live_peak_bytes = 0;   // the most bytes live at one step (no placement needs less)
   int live_peak_step = -1;      // that step's node index (-1: before the first node)
 };

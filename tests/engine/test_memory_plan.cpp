@@ -128,5 +128,105 @@ TEST(MemoryPlan, InPlaceOnlyOverAFullShapeInputThatDiesThere) {
   EXPECT_EQ(2, p.in_place);
 }
 
+// Builds tensors with given shapes (the planner reads them; no inference runs here).
+struct PlanGraph {
+  Graph g;
+  int32_t t(const char* name, std::vector<int64_t> shape) {
+    const int32_t id = activation(&g, name);
+    g.tensors[static_cast<size_t>(id)].shape = std::move(shape);
+    return id;
+  }
+};
+
+TEST(MemoryPlan, SplitAndConcatPiecesAreViewsOfOneBlock) {
+  // The C3k2 pattern: y = cv1(x); a, b = Split(y); m = f(b); out = Concat(a, b, m); z = g(out).
+  PlanGraph p;
+  const int32_t x = input(&p.g, "x", {1, 4, 8});
+  const int32_t y = p.t("y", {1, 4, 8}), a = p.t("a", {1, 2, 8}), b = p.t("b", {1, 2, 8}), m = p.t("m", {1, 2, 8});
+  const int32_t out = p.t("out", {1, 6, 8}), z = p.t("z", {1, 6, 8});
+  node(&p.g, "Softmax", {x}, {y});
+  node(&p.g, "Split", {y}, {a, b}).attributes["axis"] = integer(1);
+  node(&p.g, "Softmax", {b}, {m});
+  node(&p.g, "Concat", {a, b, m}, {out}).attributes["axis"] = integer(1);
+  node(&p.g, "Softmax", {out}, {z});
+  output(&p.g, z, {1, 6, 8});
+  const MemoryPlan plan = plan_memory(p.g, true);
+  auto off = [&](int32_t id) { return plan.offset[static_cast<size_t>(id)]; };
+  // 2 x 8 floats = 64 bytes per piece: y = out[0, 128), a = y[0, 64), b = y[64, 128), m = out[128, 192).
+  EXPECT_EQ(off(y), off(out));
+  EXPECT_EQ(off(a), off(out));
+  EXPECT_EQ(off(b), off(out) + 64);
+  EXPECT_EQ(off(m), off(out) + 128);
+  EXPECT_EQ(5, plan.views);  // a, b (Split) and the three Concat inputs
+  // x and z overlap the group's lifetime ends, so they live outside its 192 bytes.
+  EXPECT_TRUE(off(x) >= off(out) + 192 || off(x) + 64 * 2 <= off(out));
+  EXPECT_TRUE(off(z) >= off(out) + 192 || off(z) + 192 <= off(out));
+  // No views without sharing.
+  EXPECT_EQ(0, plan_memory(p.g, false).views);
+}
+
+TEST(MemoryPlan, ConcatStaysACopyWhenPiecesCannotBeViews) {
+  {
+    // Batch 2: the pieces of axis 1 are not contiguous in the output.
+    PlanGraph p;
+    const int32_t x = input(&p.g, "x", {2, 2, 4});
+    const int32_t a = p.t("a", {2, 2, 4}), b = p.t("b", {2, 2, 4}), out = p.t("out", {2, 4, 4});
+    node(&p.g, "Softmax", {x}, {a});
+    node(&p.g, "Softmax", {x}, {b});
+    node(&p.g, "Concat", {a, b}, {out}).attributes["axis"] = integer(1);
+    output(&p.g, out, {2, 4, 4});
+    EXPECT_EQ(0, plan_memory(p.g, true).views);
+  }
+  {
+    // A graph input as a piece: it is written by set_input, not by a node.
+    PlanGraph p;
+    const int32_t x = input(&p.g, "x", {1, 2, 4});
+    const int32_t a = p.t("a", {1, 2, 4}), out = p.t("out", {1, 4, 4});
+    node(&p.g, "Softmax", {x}, {a});
+    node(&p.g, "Concat", {x, a}, {out}).attributes["axis"] = integer(1);
+    output(&p.g, out, {1, 4, 4});
+    EXPECT_EQ(0, plan_memory(p.g, true).views);
+  }
+  {
+    // y is split in two, but only its first half goes into the Concat, next to m: placing y
+    // there would overlap m's slice, so the Concat copies (the Split views stay).
+    PlanGraph p;
+    const int32_t x = input(&p.g, "x", {1, 4, 4});
+    const int32_t y = p.t("y", {1, 4, 4}), a = p.t("a", {1, 2, 4}), b = p.t("b", {1, 2, 4}), m = p.t("m", {1, 2, 4});
+    const int32_t out = p.t("out", {1, 4, 4}), z = p.t("z", {1, 2, 4});
+    node(&p.g, "Softmax", {x}, {y});
+    node(&p.g, "Split", {y}, {a, b}).attributes["axis"] = integer(1);
+    node(&p.g, "Softmax", {b}, {m});
+    node(&p.g, "Softmax", {b}, {z});
+    node(&p.g, "Concat", {a, m}, {out}).attributes["axis"] = integer(1);
+    output(&p.g, out, {1, 4, 4});
+    output(&p.g, z, {1, 2, 4});
+    const MemoryPlan plan = plan_memory(p.g, true);
+    EXPECT_EQ(2, plan.views);
+    EXPECT_NE(plan.offset[static_cast<size_t>(y)], plan.offset[static_cast<size_t>(out)]);
+  }
+}
+
+TEST(MemoryPlan, InPlaceNeverWritesIntoAViewThatIsStillRead) {
+  // a is a piece of out (a view); it dies at the Sigmoid, but out lives on: s must not take
+  // a's bytes.
+  PlanGraph p;
+  const int32_t x = input(&p.g, "x", {1, 2, 4});
+  const int32_t a = p.t("a", {1, 2, 4}), b = p.t("b", {1, 2, 4}), out = p.t("out", {1, 4, 4}), s = p.t("s", {1, 2, 4});
+  const int32_t z = p.t("z", {1, 4, 4});
+  node(&p.g, "Softmax", {x}, {a});
+  node(&p.g, "Softmax", {x}, {b});
+  node(&p.g, "Concat", {a, b}, {out}).attributes["axis"] = integer(1);
+  node(&p.g, "Sigmoid", {a}, {s});
+  node(&p.g, "Softmax", {out}, {z});
+  output(&p.g, s, {1, 2, 4});
+  output(&p.g, z, {1, 4, 4});
+  const MemoryPlan plan = plan_memory(p.g, true);
+  EXPECT_EQ(2, plan.views);
+  EXPECT_EQ(0, plan.in_place);
+  const int64_t so = plan.offset[static_cast<size_t>(s)], oo = plan.offset[static_cast<size_t>(out)];
+  EXPECT_TRUE(so >= oo + 64 || so + 32 <= oo);
+}
+
 }  // namespace
 }  // namespace irtrack
