@@ -92,10 +92,15 @@ void build_panel(const Conv2dShape& s, const float* x_img, int64_t c_begin, int6
           std::fill(dst + lead + std::max<int64_t>(n, 0), dst + len, 0.0f);
           continue;
         }
-        for (int64_t j = 0; j < len; ++j) {
-          const int64_t col = p + phases * j - s.pad_left;
-          dst[j] = (col >= 0 && col < s.iw) ? src[col] : 0.0f;
-        }
+        // Strided: index j holds column p + phases * j - pad_left. The in-image range of j is
+        // copied branch-free (a loop the compiler vectorises), the rest is zero.
+        const int64_t c0 = p - s.pad_left;  // column of j = 0
+        const int64_t j_lo = std::min<int64_t>(len, c0 >= 0 ? 0 : (-c0 + phases - 1) / phases);
+        const int64_t j_hi = std::max<int64_t>(j_lo, std::min<int64_t>(len, s.iw - c0 > 0 ? (s.iw - c0 + phases - 1) / phases : 0));
+        std::fill(dst, dst + j_lo, 0.0f);
+        const float* from = src + (c0 + phases * j_lo);
+        for (int64_t j = j_lo; j < j_hi; ++j) dst[j] = from[phases * (j - j_lo)];
+        std::fill(dst + j_hi, dst + len, 0.0f);
       }
     }
 }
