@@ -42,14 +42,43 @@ Status infer_binary(const Graph& g, const Node& n, std::vector<TensorType>* outs
   return Status::Ok();
 }
 
+// Merges adjacent axes that both operands walk contiguously (stride[j] = stride[j+1] * d[j+1],
+// broadcast axes included: 0 = 0 * d) and drops axes of size 1, so rows get long: [1,C,H,W] *
+// [1,1,H,W] becomes C rows of H*W. Rows stay at most kMaxRow elements, so there are rows to
+// split over threads. The elements and their operations are unchanged, only the loops.
+constexpr int64_t kMaxRow = 65536;
+void coalesce(NdShape* s, int64_t* sa, int64_t* sb) {
+  int r = 0;  // axes kept so far; the last one (r - 1) is open for merging
+  for (int j = 0; j < s->rank; ++j) {
+    if (s->d[j] == 1 && s->rank > 1) continue;  // contributes nothing to any offset
+    if (r > 0 && sa[r - 1] == sa[j] * s->d[j] && sb[r - 1] == sb[j] * s->d[j] && s->d[r - 1] * s->d[j] <= kMaxRow) {
+      s->d[r - 1] *= s->d[j];
+      sa[r - 1] = sa[j];
+      sb[r - 1] = sb[j];
+      continue;
+    }
+    s->d[r] = s->d[j];
+    sa[r] = sa[j];
+    sb[r] = sb[j];
+    ++r;
+  }
+  if (r == 0) {  // every axis had size 1: one element
+    s->d[0] = 1;
+    sa[0] = sb[0] = 0;
+    r = 1;
+  }
+  s->rank = r;
+}
+
 class BinaryKernel : public OpKernel {
  public:
   explicit BinaryKernel(BinaryOp op) : op_(op) {}
   Status run(const TensorRef* in, size_t, const TensorRef* out, size_t, ThreadPool* pool) override {
-    const NdShape& os = out[0].shape;
+    NdShape os = out[0].shape;
     int64_t sa[kMaxRank], sb[kMaxRank];
     broadcast_strides(in[0].shape, os, sa);
     broadcast_strides(in[1].shape, os, sb);
+    coalesce(&os, sa, sb);
     const int64_t rows = os.rank ? binary_rows(os) : 1;
     auto body = [&](size_t b, size_t e, int) {
       switch (out[0].dtype) {
