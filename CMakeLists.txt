@@ -32,6 +32,13 @@ include(cmake/IrtrackIsa.cmake)
 find_path(XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 
+if(IRTRACK_BUILD_FUZZ)
+  # Every library the fuzz targets reach is instrumented: coverage for libFuzzer to steer by,
+  # and AddressSanitizer / UBSan on the parsers themselves, not only on the target's file.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(kernels)
 add_subdirectory(engine)
 if(IRTRACK_BUILD_TOOLS)

@@ -1,7 +1,7 @@
 // libFuzzer target over the model loader and the session's validation (shape inference of
 // every node, memory plan, kernel creation), then one run when it is cheap. Half the inputs
 // are re-sealed (their checksum recomputed) so the fuzzer reaches the graph parser instead of
-// stopping at the checksum.
+// stopping at the checksum; half run the fast kernels.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -22,6 +22,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   irtrack::Session s;
   irtrack::SessionOptions o;
   o.max_arena_bytes = size_t(64) << 20;  // fuzzed shapes may ask for gigabytes
+  // Bit 1 of the control byte: the fast kernels (weight packing, Winograd, the depthwise +
+  // 1x1 fusion) instead of the reference ones.
+  if (data[0] & 2) o.kernels = irtrack::KernelSet::kFast;
   if (!s.load_image(reinterpret_cast<const uint8_t*>(img.data()), img.size(), "fuzz", o).ok()) return 0;
   if (s.flops() < 10000000 && s.arena_bytes() < (size_t(16) << 20)) s.run();
   return 0;
