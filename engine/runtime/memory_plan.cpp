@@ -116,15 +116,24 @@ MemoryPlan plan_memory(const Graph& g, bool share, const std::vector<NodeIo>* io
     }
     // In-place: the output joins the group of the input it may overwrite when that input dies
     // here (graph inputs never: the next run reads them again), if nothing else lives in those
-    // bytes: the input has no slices of its own and no view link above it.
+    // bytes: no view link above the input, and no piece inside it still alive at this node.
     if (!d->inplace || n.outputs.size() != 1 || !fresh(n.outputs[0])) continue;
     const int i = d->inplace(g, n);
     if (i < 0 || static_cast<size_t>(i) >= n.inputs.size() || n.inputs[static_cast<size_t>(i)] < 0) continue;
     const size_t a = static_cast<size_t>(n.inputs[static_cast<size_t>(i)]), o = static_cast<size_t>(n.outputs[0]);
-    if (!stored[a] || is_input[a] || has_children[a] || last[a] != k || bytes[a] != bytes[o]) continue;
+    if (!stored[a] || is_input[a] || last[a] != k || bytes[a] != bytes[o]) continue;
     bool under_view = false;
     for (size_t t = a; parent[t] >= 0; t = static_cast<size_t>(parent[t])) under_view = under_view || view_link[t];
     if (under_view) continue;
+    // Pieces placed inside a (Concat inputs, Split outputs) must all be dead before this node:
+    // then the bytes hold only a, read here for the last time (a Concat output reshaped).
+    bool piece_alive = false;
+    for (size_t t = 0; has_children[a] && t < nt && !piece_alive; ++t) {
+      if (t == a || !stored[t] || last[t] < k) continue;
+      for (size_t u = t; parent[u] >= 0; u = static_cast<size_t>(parent[u]))
+        if (static_cast<size_t>(parent[u]) == a) piece_alive = true;
+    }
+    if (piece_alive) continue;
     link(o, a, 0, false);
     ++plan.in_place;
   }

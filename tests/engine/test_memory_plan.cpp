@@ -228,5 +228,28 @@ TEST(MemoryPlan, InPlaceNeverWritesIntoAViewThatIsStillRead) {
   EXPECT_TRUE(so >= oo + 64 || so + 32 <= oo);
 }
 
+TEST(MemoryPlan, InPlaceOverAConcatOutputOnlyOnceItsPiecesAreDead) {
+  // out = Concat(a, b) holds a and b as views; r = Reshape(out) may take out's bytes when a
+  // and b are dead by then, but not when b is still read at the Reshape's node or later.
+  for (bool b_read_later : {false, true}) {
+    PlanGraph p;
+    const int32_t x = input(&p.g, "x", {1, 2, 4});
+    const int32_t a = p.t("a", {1, 2, 4}), b = p.t("b", {1, 2, 4}), out = p.t("out", {1, 4, 4});
+    const int32_t r = p.t("r", {4, 4}), z = p.t("z", {1, 2, 4});
+    node(&p.g, "Softmax", {x}, {a});
+    node(&p.g, "Softmax", {x}, {b});
+    node(&p.g, "Concat", {a, b}, {out}).attributes["axis"] = integer(1);
+    node(&p.g, "Reshape", {out}, {r});
+    node(&p.g, "Softmax", {b_read_later ? b : x}, {z});
+    output(&p.g, r, {4, 4});
+    output(&p.g, z, {1, 2, 4});
+    const MemoryPlan plan = plan_memory(p.g, true);
+    SCOPED_TRACE(b_read_later ? "b read after the Reshape" : "a and b dead");
+    EXPECT_EQ(2, plan.views);
+    EXPECT_EQ(b_read_later ? 0 : 1, plan.in_place);
+    EXPECT_EQ(!b_read_later, plan.offset[static_cast<size_t>(r)] == plan.offset[static_cast<size_t>(out)]);
+  }
+}
+
 }  // namespace
 }  // namespace irtrack
