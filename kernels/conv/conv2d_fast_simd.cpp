@@ -175,7 +175,27 @@ void pointwise_range(const Conv2dFastArgs& a, const float* x_img, int64_t x_stri
   const Conv2dShape& s = a.s;
   constexpr int64_t kBlock = kPwNv * kW;
   const int64_t nb = (s.oc + kMr - 1) / kMr;
-  for (int64_t q = p_begin; q < p_end; q += kBlock) {
+  int64_t q = p_begin;
+  if (s.oc == 1) {
+    // One output channel (a head's class map for one class): a register block of kMr
+    // channels would be 1/kMr useful, so whole blocks of kOneNv vectors of pixels run with one
+    // accumulator each — the same fma order per pixel. The rest takes the general loop.
+    constexpr int kOneNv = 8;
+    for (; q + kOneNv * kW <= p_end; q += kOneNv * kW) {
+      F acc[kOneNv];
+      for (int j = 0; j < kOneNv; ++j) acc[j] = F(0.0f);
+      for (int64_t c = 0; c < s.ic; ++c) {
+        const F wv(a.w[c * kMr]);  // packed [block 0][c][kMr], channel 0
+        const float* x = x_img + c * x_stride + q;
+        for (int j = 0; j < kOneNv; ++j) acc[j] = simd::fma_exact<Arch>(wv, F::load_unaligned(x + j * kW), acc[j]);
+      }
+      for (int j = 0; j < kOneNv; ++j) {
+        if (a.bias) acc[j] = acc[j] + F(a.bias[0]);
+        activate(a.act, acc[j]).store_unaligned(y_img + q + j * kW);
+      }
+    }
+  }
+  for (; q < p_end; q += kBlock) {
     const int64_t count = std::min<int64_t>(kBlock, p_end - q);
     const float* src = x_img + q;
     int64_t stride = x_stride;

@@ -93,6 +93,7 @@ std::vector<Case> policy(int lanes) {
     if (w < 1) continue;
     cases.push_back({5, 3, w, 11, 3, 3, 1, 1, 1, 1, 1, 1, 1});   // 3x3 same, oc not a block multiple
     cases.push_back({3, 5, w, 9, 1, 1, 1, 0, 0, 0, 0, 1, 1});    // 1x1 (pointwise path)
+    cases.push_back({6, 3, 3 * w, 1, 1, 1, 1, 0, 0, 0, 0, 1, 1});  // 1x1 to one channel (head's class map)
     cases.push_back({7, 7, w, 7, 3, 3, 1, 1, 1, 1, 1, 1, 7});    // depthwise
     cases.push_back({6, 7, w + 4, 6, 3, 3, 2, 1, 1, 1, 1, 1, 6});  // depthwise stride 2
     cases.push_back({4, 9, w + 4, 6, 3, 3, 2, 1, 1, 1, 1, 1, 1});  // stride 2
