@@ -32,10 +32,9 @@ class PeerRatioReporter : public benchmark::ConsoleReporter {
   // Prints "label: ours A ms, peer B ms -> B/A x" for each (ours, peer) pair that ran.
   void print_ratios(const std::vector<std::pair<std::string, std::string>>& pairs, const char* label) const {
     for (const auto& p : pairs) {
-      const auto a = ms_.find(p.first), b = ms_.find(p.second);
-      if (a == ms_.end() || b == ms_.end()) continue;
-      std::printf("%s: %s %.3f ms vs %s %.3f ms -> %.2fx\n", label, p.first.c_str(), a->second, p.second.c_str(),
-                  b->second, b->second / a->second);
+      const double a = ms(p.first), b = ms(p.second);
+      if (a < 0 || b < 0) continue;
+      std::printf("%s: %s %.3f ms vs %s %.3f ms -> %.2fx\n", label, p.first.c_str(), a, p.second.c_str(), b, b / a);
     }
   }
 

@@ -224,8 +224,24 @@ void pointwise(const Conv2dFastArgs& a, int64_t n, int64_t p_begin, int64_t p_en
   pointwise_range(a, a.x + n * a.s.ic * plane, plane, a.y + n * a.s.oc * plane, plane, p_begin, p_end, tail);
 }
 
+// The depthwise taps of NV vectors of output pixels from ox0: K = kh x kw in order, rows
+// outside the image skipped (as the reference skips them).
+template <int NV>
+inline void depthwise_sum(const Conv2dShape& s, const float* panel, int64_t len, const float* w, const bool* row_ok,
+                          const int64_t* tap_off, int64_t ox0, F (&acc)[NV]) {
+  for (int j = 0; j < NV; ++j) acc[j] = F(0.0f);
+  for (int64_t u = 0; u < s.kh; ++u) {
+    if (!row_ok[u]) continue;
+    const float* row = panel + u * s.stride_w * len + ox0;
+    for (int64_t v = 0; v < s.kw; ++v) {
+      const F wv(w[u * s.kw + v]);
+      for (int j = 0; j < NV; ++j) acc[j] = simd::fma_exact<Arch>(wv, F::load_unaligned(row + tap_off[v] + j * kW), acc[j]);
+    }
+  }
+}
+
 // Depthwise, output row oy of channel c of image n into y_row (ow floats): the channel's
-// panel, K = kh x kw taps in order, weights as given [c][kh][kw].
+// panel, weights as given [c][kh][kw].
 void depthwise_row(const Conv2dFastArgs& a, const float* x_img, int64_t c, int64_t oy, const int64_t* tap_off,
                    float* panel, float* y_row) {
   const Conv2dShape& s = a.s;
@@ -238,21 +254,12 @@ void depthwise_row(const Conv2dFastArgs& a, const float* x_img, int64_t c, int64
   }
   build_panel(s, x_img, c, 1, oy, len, panel);
   // Four vectors at a time: four independent fma chains (a 9-tap chain alone waits on the
-  // fma latency every tap), then their activations side by side.
+  // fma latency every tap), then their activations side by side; the rest one at a time.
   constexpr int kDwNv = 4;
   int64_t ox0 = 0;
   for (; ox0 + kDwNv * kW <= s.ow; ox0 += kDwNv * kW) {
     F acc[kDwNv];
-    for (int j = 0; j < kDwNv; ++j) acc[j] = F(0.0f);
-    for (int64_t u = 0; u < s.kh; ++u) {
-      if (!row_ok[u]) continue;
-      const float* row = panel + u * s.stride_w * len + ox0;
-      for (int64_t v = 0; v < s.kw; ++v) {
-        const F wv(w[u * s.kw + v]);
-        for (int j = 0; j < kDwNv; ++j)
-          acc[j] = simd::fma_exact<Arch>(wv, F::load_unaligned(row + tap_off[v] + j * kW), acc[j]);
-      }
-    }
+    depthwise_sum<kDwNv>(s, panel, len, w, row_ok, tap_off, ox0, acc);
     for (int j = 0; j < kDwNv; ++j) {
       if (a.bias) acc[j] = acc[j] + F(a.bias[c]);
       activate(a.act, acc[j]).store_unaligned(y_row + ox0 + j * kW);
@@ -260,20 +267,15 @@ void depthwise_row(const Conv2dFastArgs& a, const float* x_img, int64_t c, int64
   }
   alignas(64) float tmp[16];
   for (; ox0 < s.ow; ox0 += kW) {
-    F acc(0.0f);
-    for (int64_t u = 0; u < s.kh; ++u) {
-      if (!row_ok[u]) continue;
-      const float* row = panel + u * s.stride_w * len + ox0;
-      for (int64_t v = 0; v < s.kw; ++v)
-        acc = simd::fma_exact<Arch>(F(w[u * s.kw + v]), F::load_unaligned(row + tap_off[v]), acc);
-    }
-    if (a.bias) acc = acc + F(a.bias[c]);
-    acc = activate(a.act, acc);
+    F acc[1];
+    depthwise_sum<1>(s, panel, len, w, row_ok, tap_off, ox0, acc);
+    if (a.bias) acc[0] = acc[0] + F(a.bias[c]);
+    const F out = activate(a.act, acc[0]);
     const int64_t count = std::min<int64_t>(kW, s.ow - ox0);
     if (count == kW) {
-      acc.store_unaligned(y_row + ox0);
+      out.store_unaligned(y_row + ox0);
     } else {
-      acc.store_aligned(tmp);
+      out.store_aligned(tmp);
       for (int64_t i = 0; i < count; ++i) y_row[ox0 + i] = tmp[i];
     }
   }
