@@ -15,7 +15,8 @@ namespace irtrack {
 // Inputs of one FarnebackUpdateMatrices row.
 struct FlowMatricesRow {
   const float* r0[5];     // R of the first image, this row, 5 coefficient planes
-  const float* r1[5];     // R of the second image, plane bases (row 0)
+  const float* r1[5];     // R of the second image, plane bases (row 0); SIMD variants read up
+                          // to 64 floats before row 0 and after the last row (then discarded)
   ptrdiff_t r1_stride;    // elements between R1 rows
   const float* u;         // flow of this row (x and y components)
   const float* v;

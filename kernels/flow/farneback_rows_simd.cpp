@@ -123,6 +123,12 @@ void poly_horizontal(const float* t0, const float* t1, const float* t2, const fl
   fs::poly_horizontal(t0, t1, t2, g, xg, xxg, pn, ig, out, x, n);
 }
 
+// True when every lane of the integer offsets `o` lies in {c-1, c} or in {c, c+1}.
+inline bool spans_at_most_one(const fv& o, float c) {
+  const bool below = xsimd::any(o < fv(c)), above = xsimd::any(o > fv(c));
+  return !(below && above) && xsimd::all(xsimd::abs(o - fv(c)) <= fv(1.0f));
+}
+
 void update_matrices(const FlowMatricesRow& a) {
   const int w = a.width;
   // Attenuation: one value per row away from the side borders; per lane (from the scalar
@@ -151,26 +157,42 @@ void update_matrices(const FlowMatricesRow& a) {
     const auto inside = (flx >= fzero) && (flx < fwm1) && (fly >= fzero) && (fly < fhm1);
     const fv a00 = (one - fx) * (one - fy), a01 = fx * (one - fy), a10 = (one - fx) * fy, a11 = fx * fy;
     fv r[5];
-    // Integer displacements (floor(dx), floor(dy)) of the lanes: when every lane is inside
-    // and they span at most 1 px per axis — the common case of smooth flow — the 2x2 taps of
-    // all lanes lie in a 3x3 block of contiguous loads, and each lane picks its taps with
-    // selects. Otherwise (and always where it pays) the taps are gathered. Either way every
-    // lane reads the same four values the scalar code reads.
+    // Integer displacements (floor(dx), floor(dy)) of the lanes, relative to lane 0's (c):
+    //  * all equal (smooth flow: many vectors) — each lane's 2x2 taps are four contiguous loads;
+    //  * spanning at most 1 px per axis (every lane in {c-1, c} or {c, c+1}; flow near 0 with
+    //    noise: most vectors) — the taps of all lanes lie in a 3x3 block of contiguous loads,
+    //    picked per lane by selects;
+    //  * otherwise gathered.
+    // Every path reads the same four values per lane as the scalar code. Lanes outside the
+    // image discard their taps (the selects below), so the contiguous paths only need their
+    // block of loads to stay within rows [0, h) and columns [-1, w] (a column past a row's end
+    // is the neighbouring row or the plane's padding). Tested in float: the offsets may be huge.
     const fv ox = flx - xsimd::batch_cast<float>(lanes + iv(x)), oy = fly - fy_row;
-    // Lane 0's displacement c; the span is <= 1 iff every lane is in {c-1, c} or {c, c+1}.
     const float cx = ox.get(0), cy = oy.get(0);
-    const bool below_x = xsimd::any(ox < fv(cx)), above_x = xsimd::any(ox > fv(cx));
-    const bool below_y = xsimd::any(oy < fv(cy)), above_y = xsimd::any(oy > fv(cy));
-    const bool narrow = !(below_x && above_x) && !(below_y && above_y) &&
-                        xsimd::all(xsimd::abs(ox - fv(cx)) <= one) && xsimd::all(xsimd::abs(oy - fv(cy)) <= one);
-    if (narrow && xsimd::all(inside)) {
-      const float min_x = below_x ? cx - 1.0f : cx, min_y = below_y ? cy - 1.0f : cy;
-      const float max_y = above_y ? cy + 1.0f : cy;
+    const auto block_fits = [&](float top, int rows, float left, int cols) {
+      const float t = static_cast<float>(a.y) + top, l = static_cast<float>(x) + left;
+      return t >= 0.0f && t + static_cast<float>(rows) <= static_cast<float>(a.height) && l >= -1.0f &&
+             l + static_cast<float>(cols) <= static_cast<float>(w + 1);
+    };
+    if (xsimd::none(inside)) {
+      for (int p = 0; p < 5; ++p) r[p] = fzero;
+    } else if (xsimd::all((ox == fv(cx)) && (oy == fv(cy))) && block_fits(cy, 2, cx, kL + 1)) {
+      const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) + static_cast<ptrdiff_t>(cy)) * a.r1_stride + x +
+                             static_cast<ptrdiff_t>(cx);
+      for (int p = 0; p < 5; ++p) {
+        const float* ra = a.r1[p] + base;
+        const float* rb = ra + a.r1_stride;
+        r[p] = a00 * ld(ra) + a01 * ld(ra + 1) + a10 * ld(rb) + a11 * ld(rb + 1);
+      }
+    } else if (spans_at_most_one(ox, cx) && spans_at_most_one(oy, cy) &&
+               block_fits(xsimd::any(oy < fv(cy)) ? cy - 1.0f : cy, xsimd::any(oy != fv(cy)) ? 3 : 2,
+                          xsimd::any(ox < fv(cx)) ? cx - 1.0f : cx, kL + 2)) {
+      const float min_x = xsimd::any(ox < fv(cx)) ? cx - 1.0f : cx, min_y = xsimd::any(oy < fv(cy)) ? cy - 1.0f : cy;
       const auto sx = ox > fv(min_x);  // lane takes column +1
       const auto sy = oy > fv(min_y);  // lane takes row +1
+      const bool three_rows = xsimd::any(sy);  // some lane at min_y (lane 0 or below it), some at +1
       const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) + static_cast<ptrdiff_t>(min_y)) * a.r1_stride +
                              x + static_cast<ptrdiff_t>(min_x);
-      const bool three_rows = max_y > min_y;
       for (int p = 0; p < 5; ++p) {
         const float* ra = a.r1[p] + base;
         const float* rb = ra + a.r1_stride;

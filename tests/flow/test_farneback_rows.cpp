@@ -131,8 +131,10 @@ TEST(FarnebackRows, WindowKernelsAndNormalisationMatchTheReferenceOnEveryIsa) {
   }
 }
 
-// R planes and flows for the matrix update on a w x h level.
-void check_update(int w, int h, float flow_scale, uint32_t seed) {
+// R planes and flows for the matrix update on a w x h level; `offset` shifts every flow
+// (0.5 with flow_scale 1 keeps every lane's integer displacement at 0 away from the outliers,
+// the kernels' contiguous-load path with non-trivial bilinear weights).
+void check_update(int w, int h, float flow_scale, uint32_t seed, float offset = 0.0f) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-50.0f, 50.0f), f(-flow_scale, flow_scale);
   const size_t pad = 64, size = static_cast<size_t>(w) * h;
@@ -141,8 +143,8 @@ void check_update(int w, int h, float flow_scale, uint32_t seed) {
   for (float& v : r1) v = u(rng);
   for (size_t i = 0; i < size; ++i) {
     // Mostly smooth sub-pixel flow with occasional outliers (gather path, outside samples).
-    fu[i] = (i % 37 == 0) ? 3 * f(rng) : 0.3f * f(rng);
-    fv[i] = (i % 41 == 0) ? 3 * f(rng) : 0.3f * f(rng);
+    fu[i] = offset + ((i % 37 == 0) ? 3 * f(rng) : 0.3f * f(rng));
+    fv[i] = offset + ((i % 41 == 0) ? 3 * f(rng) : 0.3f * f(rng));
   }
   std::vector<float> want(5 * size), got(5 * size);
   for (Isa isa : available_isas()) {
@@ -174,6 +176,8 @@ TEST(FarnebackRows, MatrixUpdateMatchesTheReferenceOnEveryIsa) {
     check_update(33, 17, s, 2);
     check_update(16, 16, s, 3);
     check_update(11, 12, s, 4);
+    check_update(64, 20, s, 5, 0.5f);
+    check_update(33, 17, s, 6, -1.5f);
   }
 }
 
