@@ -26,6 +26,27 @@ void grow(std::vector<T>* v, int n) {
   if (v->size() < static_cast<size_t>(n)) v->resize(static_cast<size_t>(n));
 }
 
+// The two most recent source rows of a vertical linear resampling, by source row index.
+// Output rows ask for source rows in increasing order, so each source row is made once.
+class SourceRowCache {
+ public:
+  SourceRowCache(float* a, float* b) : data_{a, b} {}
+  // Source row `sy`, made by make(sy, dst) unless cached.
+  template <class Make>
+  const float* get(int sy, const Make& make) {
+    for (int c = 0; c < 2; ++c)
+      if (row_[c] == sy) return data_[c];
+    const int slot = row_[0] < row_[1] ? 0 : 1;  // evict the older (lower) row
+    row_[slot] = sy;
+    make(sy, data_[slot]);
+    return data_[slot];
+  }
+
+ private:
+  int row_[2] = {-1, -1};
+  float* data_[2];
+};
+
 // Fills e[-r..-1] and e[n..n+r-1] around a row of n values (replicate or reflect-101).
 void extend_row(float* e, int n, int r, bool reflect) {
   for (int i = 1; i <= r; ++i) {
@@ -70,6 +91,7 @@ void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane*
   const LinearTaps& yt = lv.image_y;
   parallel_rows(h, [&](int y0, int y1, Scratch& s) {
     grow(&s.a, W + 2 * r);
+    grow(&s.b, W + 1);
     grow(&s.c, w);
     grow(&s.d, w);
     grow(&s.ptrs, 2 * r + 1);
@@ -83,28 +105,14 @@ void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane*
         t_->sym_horizontal(vert, k.data(), r, dst, W);
         return;
       }
-      // Only the columns the resize reads are blurred horizontally.
-      auto blur_at = [&](int x) {
-        float v = vert[x] * k[0];
-        for (int i = 1; i <= r; ++i) v = v + (vert[x - i] + vert[x + i]) * k[static_cast<size_t>(i)];
-        return v;
-      };
-      for (int dx = 0; dx < w; ++dx) {
-        const int sx = xt.index[static_cast<size_t>(dx)];
-        const float f = xt.frac[static_cast<size_t>(dx)];
-        dst[dx] = f == 0.0f ? blur_at(sx) : blur_at(sx) * (1.0f - f) + blur_at(sx + 1) * f;
-      }
+      // Blurred horizontally in full (vector rows), then resampled.
+      float* blurred = s.b.data();
+      t_->sym_horizontal(vert, k.data(), r, blurred, W);
+      blurred[W] = blurred[W - 1];  // the resampler reads one past its last tap (then discards it)
+      t_->resample_row(blurred, xt.index.data(), xt.frac.data(), dst, w);
     };
-    int cached_row[2] = {-1, -1};
-    float* cache[2] = {s.c.data(), s.d.data()};
-    auto row_of = [&](int sy) -> const float* {
-      for (int c = 0; c < 2; ++c)
-        if (cached_row[c] == sy) return cache[c];
-      const int slot = cached_row[0] < cached_row[1] ? 0 : 1;  // evict the older (lower) row
-      cached_row[slot] = sy;
-      blurred_resampled_row(sy, cache[slot]);
-      return cache[slot];
-    };
+    SourceRowCache cache(s.c.data(), s.d.data());
+    auto row_of = [&](int sy) { return cache.get(sy, blurred_resampled_row); };
     for (int y = y0; y < y1; ++y) {
       float* o = out->row(y);
       if (same) {
@@ -120,7 +128,7 @@ void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane*
       }
       const float* r1 = row_of(sy + 1);
       r0 = row_of(sy);  // may have been evicted by the fetch of sy + 1
-      for (int x = 0; x < w; ++x) o[x] = r0[x] * (1.0f - f) + r1[x] * f;
+      t_->blend_rows(r0, r1, f, 1.0f, o, w);  // scaling by 1 keeps every value's bits
     }
   });
 }
@@ -467,31 +475,27 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
       const LinearTaps& xt = lv.flow_x;
       const LinearTaps& yt = lv.flow_y;
       parallel_rows(h, [&](int y0, int y1, Scratch& sc) {
-        grow(&sc.a, w);
-        grow(&sc.b, w);
-        float* r0 = sc.a.data();
-        float* r1 = sc.b.data();
+        for (auto* buf : {&sc.a, &sc.b}) grow(buf, w);
         for (int pl = 0; pl < 2; ++pl) {
           const Plane& src = pl == 0 ? pu_ : pv_;
           Plane& d = pl == 0 ? u_ : v_;
-          auto hrow = [&](int sy, float* o) {
-            const float* sr = src.row(sy);
-            for (int x = 0; x < w; ++x) {
-              const int sx = xt.index[static_cast<size_t>(x)];
-              const float f = xt.frac[static_cast<size_t>(x)];
-              o[x] = f == 0.0f ? sr[sx] : sr[sx] * (1.0f - f) + sr[sx + 1] * f;
-            }
+          // Source rows are Plane rows: the resampler's read one past a row's last tap stays
+          // inside the plane or its padding.
+          auto resampled_row = [&](int sy, float* o) {
+            t_->resample_row(src.row(sy), xt.index.data(), xt.frac.data(), o, w);
           };
+          SourceRowCache cache(sc.a.data(), sc.b.data());
           for (int y = y0; y < y1; ++y) {
             const int sy = yt.index[static_cast<size_t>(y)];
             const float f = yt.frac[static_cast<size_t>(y)];
-            hrow(sy, r0);
+            const float* r0 = cache.get(sy, resampled_row);
             float* o = d.row(y);
-            if (f == 0.0f) {
+            if (f == 0.0f) {  // clamped edge rows only
               for (int x = 0; x < w; ++x) o[x] = r0[x] * up;
             } else {
-              hrow(sy + 1, r1);
-              for (int x = 0; x < w; ++x) o[x] = (r0[x] * (1.0f - f) + r1[x] * f) * up;
+              const float* r1 = cache.get(sy + 1, resampled_row);
+              r0 = cache.get(sy, resampled_row);  // may have been evicted by the fetch of sy + 1
+              t_->blend_rows(r0, r1, f, up, o, w);
             }
           }
         }

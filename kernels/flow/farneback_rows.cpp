@@ -41,6 +41,12 @@ void vsum_slide_f64(double* const vsum[5], const float* const add[5], const floa
 void solve_f64(const double* const g[5], double scale, float* u, float* v, int n) {
   fs::solve_f64(g, scale, u, v, 0, n);
 }
+void resample_row(const float* src, const int32_t* index, const float* frac, float* out, int n) {
+  fs::resample_row(src, index, frac, out, 0, n);
+}
+void blend_rows(const float* a, const float* b, float f, float s, float* out, int n) {
+  fs::blend_rows(a, b, f, s, out, 0, n);
+}
 void minmax(const float* src, int n, float* lo, float* hi) { fs::minmax(src, 0, n, lo, hi); }
 void scale_to_u8(const float* src, uint8_t* dst, int n, float a, float b) { fs::scale_to_u8(src, dst, 0, n, a, b); }
 
@@ -50,7 +56,8 @@ const FarnebackRowTable& farneback_rows_reference() {
   static const FarnebackRowTable table{&sym_vertical,    &sym_horizontal, &poly_vertical, &poly_horizontal,
                                        &update_matrices, &box_vertical,   &box_slide,
                                        &window_solve,    &vsum_init_f64,  &vsum_slide_f64,
-                                       &fs::box_hsum_f64, &solve_f64,     &minmax,
+                                       &fs::box_hsum_f64, &solve_f64,     &resample_row,
+                                       &blend_rows,      &minmax,
                                        &scale_to_u8};
   return table;
 }

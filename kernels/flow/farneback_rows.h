@@ -63,6 +63,13 @@ struct FarnebackRowTable {
   void (*box_hsum_f64)(const double* const vsum[5], int m, double* const g[5], int n);
   // OpenCV's float64 2x2 solve of the box sums g (scaled by `scale`) into the flow row.
   void (*solve_f64)(const double* const g[5], double scale, float* u, float* v, int n);
+  // Bilinear resampling along a row (cv::resize's INTER_LINEAR taps, kernels/common/linear_taps.h):
+  // out[x] = src[i] where frac[x] == 0, else src[i] * (1 - f) + src[i + 1] * f, i = index[x].
+  // SIMD variants read src[i + 1] even where f == 0 (then discarded): src[i + 1] must be readable.
+  void (*resample_row)(const float* src, const int32_t* index, const float* frac, float* out, int n);
+  // Vertical blend of two resampled rows, then a scale: out[x] = (a[x] * (1 - f) + b[x] * f) * s
+  // (f != 0; callers copy or scale a single row where f == 0).
+  void (*blend_rows)(const float* a, const float* b, float f, float s, float* out, int n);
   // Running min and max over a row (updates *lo, *hi).
   void (*minmax)(const float* src, int n, float* lo, float* hi);
   // dst = trunc(clamp(src * a + b, 0, 255)) in float32 (no contraction): the uint8 map of a
@@ -286,6 +293,18 @@ inline void solve_f64(const double* const g[5], double scale, float* u, float* v
     u[x] = static_cast<float>((g11 * h2 - g12 * h1) * idet);
     v[x] = static_cast<float>((g22 * h1 - g12 * h2) * idet);
   }
+}
+
+inline float resample_at(const float* src, int32_t i, float f) {
+  return f == 0.0f ? src[i] : src[i] * (1.0f - f) + src[i + 1] * f;
+}
+
+inline void resample_row(const float* src, const int32_t* index, const float* frac, float* out, int begin, int end) {
+  for (int x = begin; x < end; ++x) out[x] = resample_at(src, index[x], frac[x]);
+}
+
+inline void blend_rows(const float* a, const float* b, float f, float s, float* out, int begin, int end) {
+  for (int x = begin; x < end; ++x) out[x] = (a[x] * (1.0f - f) + b[x] * f) * s;
 }
 
 inline void minmax(const float* src, int begin, int end, float* lo, float* hi) {

@@ -348,6 +348,26 @@ void solve_f64(const double* const g[5], double scale, float* u, float* v, int n
   fs::solve_f64(g, scale, u, v, x, n);
 }
 
+void resample_row(const float* src, const int32_t* index, const float* frac, float* out, int n) {
+  const fv one(1.0f), zero(0.0f);
+  int x = 0;
+  for (; x + kL <= n; x += kL) {
+    const iv i = iv::load_unaligned(index + x);
+    const fv f = ld(frac + x);
+    const fv a = gather_f32<Arch>(src, i), b = gather_f32<Arch>(src + 1, i);
+    // The f == 0 lanes keep src[i] itself (a * 1 + b * 0 would turn -0 into +0).
+    xsimd::select(f == zero, a, a * (one - f) + b * f).store_unaligned(out + x);
+  }
+  fs::resample_row(src, index, frac, out, x, n);
+}
+
+void blend_rows(const float* a, const float* b, float f, float s, float* out, int n) {
+  const fv wa(1.0f - f), wb(f), vs(s);
+  int x = 0;
+  for (; x + kL <= n; x += kL) ((ld(a + x) * wa + ld(b + x) * wb) * vs).store_unaligned(out + x);
+  fs::blend_rows(a, b, f, s, out, x, n);
+}
+
 void minmax(const float* src, int n, float* lo, float* hi) {
   int x = 0;
   if (n >= kL) {
@@ -386,7 +406,8 @@ const FarnebackRowTable* IRTRACK_ISA_FN(farneback_rows_table)() {
   static const FarnebackRowTable table{&sym_vertical,    &sym_horizontal, &poly_vertical, &poly_horizontal,
                                        &update_matrices, &box_vertical,   &box_slide,
                                        &window_solve,    &vsum_init_f64,  &vsum_slide_f64,
-                                       &fs::box_hsum_f64, &solve_f64,     &minmax,
+                                       &fs::box_hsum_f64, &solve_f64,     &resample_row,
+                                       &blend_rows,      &minmax,
                                        &scale_to_u8};
   return &table;
 }
