@@ -256,39 +256,54 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   const double scale = 1.0 / (winsize * winsize);
   // OpenCV's running float64 box sums over rows [0, y1), solving rows [y0, y1). `mrow(p, q)`
   // gives matrix row q of plane p (q within the image), made available in increasing q.
+  // Solved rows go in batches of up to kBoxSolveRows: slot j of s.vsum holds the vertical
+  // sums of the batch's row j (each row slides from the previous row's slot), and one
+  // box_solve_rows_f64 call solves the batch (SIMD variants run its rows in vector lanes).
   const auto sweep = [&](int y0, int y1, Scratch& s, const auto& mrow) {
-    double* vs[5];
-    double* gs[5];
-    for (int p = 0; p < 5; ++p) {
-      grow(&s.vsum[p], w + 2 * (m + 1));
-      grow(&s.gsum[p], w);
-      vs[p] = s.vsum[p].data() + (m + 1);
-      gs[p] = s.gsum[p].data();
-    }
+    const int ext = w + 2 * (m + 1);
+    for (int p = 0; p < 5; ++p) grow(&s.vsum[p], kBoxSolveRows * ext);
+    grow(&s.box_scratch, static_cast<int>(box_solve_scratch(w, m)));
+    const auto slot = [&](int p, int j) { return s.vsum[p].data() + static_cast<ptrdiff_t>(j) * ext + (m + 1); };
+    double* cur[5];  // the last row's sums
+    for (int p = 0; p < 5; ++p) cur[p] = slot(p, 0);
     grow(&s.ptrs, 5 * std::max(m, 1));
     for (int p = 0; p < 5; ++p)
       for (int k = 0; k < m; ++k) s.ptrs[static_cast<size_t>(p * m + k)] = mrow(p, std::min(k, h - 1));
-    if (m > 0) t_->vsum_init_f64(vs, s.ptrs.data(), m, w);
+    if (m > 0) t_->vsum_init_f64(cur, s.ptrs.data(), m, w);
     else
-      for (int p = 0; p < 5; ++p) std::fill(vs[p], vs[p] + w, 0.0);
+      for (int p = 0; p < 5; ++p) std::fill(cur[p], cur[p] + w, 0.0);
+    const double* batch[5 * kBoxSolveRows];
+    float* bu[kBoxSolveRows];
+    float* bv[kBoxSolveRows];
+    int filled = 0;
     for (int y = 0; y < y1; ++y) {
       const float* add[5];
       const float* sub[5];
+      double* next[5];
       for (int p = 0; p < 5; ++p) {
         add[p] = mrow(p, std::min(y + m, h - 1));
         sub[p] = mrow(p, std::max(y - m - 1, 0));
+        next[p] = slot(p, filled);  // rows before y0 slide in place in slot 0
       }
-      t_->vsum_slide_f64(vs, add, sub, w);
+      const double* const src[5] = {cur[0], cur[1], cur[2], cur[3], cur[4]};
+      t_->vsum_slide_f64(next, src, add, sub, w);
+      std::copy(next, next + 5, cur);
       if (y < y0) continue;
-      for (int p = 0; p < 5; ++p)
+      for (int p = 0; p < 5; ++p) {
+        double* vs = cur[p];
         for (int i = 1; i <= m + 1; ++i) {
-          vs[p][-i] = vs[p][0];
-          vs[p][w - 1 + i] = vs[p][w - 1];
+          vs[-i] = vs[0];
+          vs[w - 1 + i] = vs[w - 1];
         }
-      const double* const cvs[5] = {vs[0], vs[1], vs[2], vs[3], vs[4]};
-      t_->box_hsum_f64(cvs, m, gs, w);
-      const double* const cgs[5] = {gs[0], gs[1], gs[2], gs[3], gs[4]};
-      t_->solve_f64(cgs, scale, u_.row(y), v_.row(y), w);
+      }
+      bu[filled] = u_.row(y);
+      bv[filled] = v_.row(y);
+      ++filled;
+      if (filled < kBoxSolveRows && y + 1 < y1) continue;
+      for (int p = 0; p < 5; ++p)
+        for (int j = 0; j < filled; ++j) batch[p * filled + j] = slot(p, j);
+      t_->box_solve_rows_f64(batch, filled, m, scale, bu, bv, w, s.box_scratch.data());
+      filled = 0;
     }
   };
   if (one_chunk) {

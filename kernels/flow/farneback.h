@@ -83,8 +83,9 @@ class FarnebackFlow {
   struct Scratch {
     std::vector<float> a, b, c, d, ext[5];
     std::vector<float> ring[5];  // motion-matrix rows of the fused iteration sweep
-    std::vector<double> vsum[5]; // running vertical sums of the OpenCV-compatible box
-    std::vector<double> gsum[5]; // its horizontal running sums of one row
+    std::vector<double> vsum[5]; // running vertical sums of the OpenCV-compatible box, one
+                                 // slot per row of a solve batch
+    std::vector<double> box_scratch;  // box_solve_rows_f64's transposed columns
     std::vector<const float*> ptrs;
   };
 

@@ -54,15 +54,19 @@ struct FarnebackRowTable {
   // OpenCV-compatible box window (FarnebackUpdateFlow_Blur's running float64 sums):
   // vsum[p][x] = float64(rows[p][0][x] * float(m + 2)) + rows[p][1..m-1][x]
   // (rows holds 5 x m row pointers), then per image row
-  // vsum[p][x] += float64(add[p][x] - sub[p][x]) (the difference in float32, as OpenCV).
+  // dst[p][x] = src[p][x] + float64(add[p][x] - sub[p][x]) (the difference in float32, as
+  // OpenCV; dst may be src).
   void (*vsum_init_f64)(double* const vsum[5], const float* const* rows, int m, int n);
-  void (*vsum_slide_f64)(double* const vsum[5], const float* const add[5], const float* const sub[5], int n);
-  // The horizontal running sums over vsum rows extended by m + 1 (replicated) on each side,
-  // into g[p][x]. Sequential along x by nature (a running sum), so every ISA uses this one
-  // scalar definition; its five chains are independent, which is what keeps it fast.
-  void (*box_hsum_f64)(const double* const vsum[5], int m, double* const g[5], int n);
-  // OpenCV's float64 2x2 solve of the box sums g (scaled by `scale`) into the flow row.
-  void (*solve_f64)(const double* const g[5], double scale, float* u, float* v, int n);
+  void (*vsum_slide_f64)(double* const dst[5], const double* const src[5], const float* const add[5],
+                         const float* const sub[5], int n);
+  // Then, for `rows` image rows at once (1..kBoxSolveRows), the horizontal running sums and
+  // the float64 2x2 solve: vsum[p * rows + j] is row j's vertical sum of plane p, holding
+  // m + 1 replicated values beyond both ends; writes the flow rows u[j], v[j]. Row by row
+  // the operations and their order are box_hsum_f64's and solve_f64's (farneback_scalar);
+  // SIMD variants run rows in vector lanes through transposed tiles, since a running sum is
+  // sequential along x. `scratch` holds box_solve_scratch(n, m) doubles.
+  void (*box_solve_rows_f64)(const double* const* vsum, int rows, int m, double scale, float* const* u,
+                             float* const* v, int n, double* scratch);
   // Bilinear resampling along a row (cv::resize's INTER_LINEAR taps, kernels/common/linear_taps.h):
   // out[x] = src[i] where frac[x] == 0, else src[i] * (1 - f) + src[i + 1] * f, i = index[x].
   // SIMD variants read src[i + 1] even where f == 0 (then discarded): src[i + 1] must be readable.
@@ -76,6 +80,11 @@ struct FarnebackRowTable {
   // min-max normalised flow component.
   void (*scale_to_u8)(const float* src, uint8_t* dst, int n, float a, float b);
 };
+
+constexpr int kBoxSolveRows = 8;  // most rows one box_solve_rows_f64 call takes
+inline size_t box_solve_scratch(int n, int m) {
+  return static_cast<size_t>(5 * (n + 2 * m + 2) + 2 * n) * kBoxSolveRows;
+}
 
 const FarnebackRowTable& farneback_rows_reference();
 const FarnebackRowTable& farneback_rows_for(Isa isa);
@@ -266,12 +275,14 @@ inline void vsum_init_f64(double* const vsum[5], const float* const* rows, int m
   }
 }
 
-inline void vsum_slide_f64(double* const vsum[5], const float* const add[5], const float* const sub[5],
-                           int begin, int end) {
+inline void vsum_slide_f64(double* const dst[5], const double* const src[5], const float* const add[5],
+                           const float* const sub[5], int begin, int end) {
   for (int p = 0; p < 5; ++p)
-    for (int x = begin; x < end; ++x) vsum[p][x] += static_cast<double>(add[p][x] - sub[p][x]);
+    for (int x = begin; x < end; ++x) dst[p][x] = src[p][x] + static_cast<double>(add[p][x] - sub[p][x]);
 }
 
+// The horizontal running sums of one row's 5 vertical sums (extended by m + 1 replicated
+// values on each side) into g[p][x]: OpenCV's order, sequential along x.
 inline void box_hsum_f64(const double* const vs[5], int m, double* const g[5], int n) {
   double run[5];
   for (int p = 0; p < 5; ++p) {
@@ -285,6 +296,7 @@ inline void box_hsum_f64(const double* const vs[5], int m, double* const g[5], i
     }
 }
 
+// OpenCV's float64 2x2 solve of the box sums g (scaled by `scale`) into the flow row.
 inline void solve_f64(const double* const g[5], double scale, float* u, float* v, int begin, int end) {
   for (int x = begin; x < end; ++x) {
     const double g11 = g[0][x] * scale, g12 = g[1][x] * scale, g22 = g[2][x] * scale, h1 = g[3][x] * scale,
@@ -292,6 +304,18 @@ inline void solve_f64(const double* const g[5], double scale, float* u, float* v
     const double idet = 1.0 / (g11 * g22 - g12 * g12 + 1e-3);
     u[x] = static_cast<float>((g11 * h2 - g12 * h1) * idet);
     v[x] = static_cast<float>((g22 * h1 - g12 * h2) * idet);
+  }
+}
+
+inline void box_solve_rows_f64(const double* const* vsum, int rows, int m, double scale, float* const* u,
+                               float* const* v, int n, double* scratch) {
+  double* g[5];
+  for (int p = 0; p < 5; ++p) g[p] = scratch + static_cast<ptrdiff_t>(p) * n;
+  for (int j = 0; j < rows; ++j) {
+    const double* const vs[5] = {vsum[j], vsum[rows + j], vsum[2 * rows + j], vsum[3 * rows + j], vsum[4 * rows + j]};
+    box_hsum_f64(vs, m, g, n);
+    const double* const cg[5] = {g[0], g[1], g[2], g[3], g[4]};
+    solve_f64(cg, scale, u[j], v[j], 0, n);
   }
 }
 

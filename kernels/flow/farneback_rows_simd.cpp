@@ -8,6 +8,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include "kernels/common/simd_convert.h"
+#include "kernels/common/simd_transpose.h"
 #include "kernels/flow/farneback_rows.h"
 
 namespace irtrack {
@@ -313,39 +314,95 @@ void vsum_init_f64(double* const vsum[5], const float* const* rows, int m, int n
   fs::vsum_init_f64(vsum, rows, m, x, n);
 }
 
-void vsum_slide_f64(double* const vsum[5], const float* const add[5], const float* const sub[5], int n) {
+void vsum_slide_f64(double* const dst[5], const double* const src[5], const float* const add[5],
+                    const float* const sub[5], int n) {
   using dv = xsimd::batch<double, Arch>;
   int x = 0;
   for (; x + kL <= n; x += kL)
     for (int p = 0; p < 5; ++p) {
       dv lo, hi;
       simd::to_double_halves<Arch>(ld(add[p] + x) - ld(sub[p] + x), &lo, &hi);
-      (dv::load_unaligned(vsum[p] + x) + lo).store_unaligned(vsum[p] + x);
-      (dv::load_unaligned(vsum[p] + x + kL / 2) + hi).store_unaligned(vsum[p] + x + kL / 2);
+      (dv::load_unaligned(src[p] + x) + lo).store_unaligned(dst[p] + x);
+      (dv::load_unaligned(src[p] + x + kL / 2) + hi).store_unaligned(dst[p] + x + kL / 2);
     }
-  fs::vsum_slide_f64(vsum, add, sub, x, n);
+  fs::vsum_slide_f64(dst, src, add, sub, x, n);
 }
 
-void solve_f64(const double* const g[5], double scale, float* u, float* v, int n) {
+// box_solve_rows_f64 for one group of kD rows, one row per float64 lane: the vertical sums
+// are transposed into columns (one vector per column, lane j = row j), the running sums and
+// the solve run on those vectors with each lane doing box_hsum_f64 / solve_f64's operations
+// in their order, and the flow columns are transposed back into rows.
+void box_solve_lanes(const double* const* vsum, int rows, int first, int m, double scale, float* const* u,
+                     float* const* v, int n, double* scratch) {
   using dv = xsimd::batch<double, Arch>;
   constexpr int kD = static_cast<int>(dv::size);
-  const dv s(scale), reg(1e-3), one(1.0);
-  int x = 0;
-  for (; x + 2 * kD <= n; x += 2 * kD) {
-    dv uu[2], vv[2];
-    for (int h = 0; h < 2; ++h) {
-      const int o = x + h * kD;
-      const dv g11 = dv::load_unaligned(g[0] + o) * s, g12 = dv::load_unaligned(g[1] + o) * s,
-               g22 = dv::load_unaligned(g[2] + o) * s, h1 = dv::load_unaligned(g[3] + o) * s,
-               h2 = dv::load_unaligned(g[4] + o) * s;
-      const dv idet = one / (g11 * g22 - g12 * g12 + reg);
-      uu[h] = (g11 * h2 - g12 * h1) * idet;
-      vv[h] = (g22 * h1 - g12 * h2) * idet;
+  const int cols = n + 2 * (m + 1);  // extended columns, from -(m + 1)
+  double* col[5];
+  for (int p = 0; p < 5; ++p) col[p] = scratch + static_cast<ptrdiff_t>(p) * cols * kD;
+  double* ucol = scratch + static_cast<ptrdiff_t>(5) * cols * kD;
+  double* vcol = ucol + static_cast<ptrdiff_t>(n) * kD;
+  for (int p = 0; p < 5; ++p) {
+    const double* src[kD];
+    for (int j = 0; j < kD; ++j) src[j] = vsum[p * rows + first + j] - (m + 1);
+    int c = 0;
+    for (; c + kD <= cols; c += kD) {
+      dv t[kD];
+      for (int j = 0; j < kD; ++j) t[j] = dv::load_unaligned(src[j] + c);
+      simd::transpose_square<Arch>(t);
+      for (int i = 0; i < kD; ++i) t[i].store_unaligned(col[p] + static_cast<ptrdiff_t>(c + i) * kD);
     }
-    simd::from_double_halves<Arch>(uu[0], uu[1]).store_unaligned(u + x);
-    simd::from_double_halves<Arch>(vv[0], vv[1]).store_unaligned(v + x);
+    for (; c < cols; ++c)
+      for (int j = 0; j < kD; ++j) col[p][static_cast<ptrdiff_t>(c) * kD + j] = src[j][c];
   }
-  fs::solve_f64(g, scale, u, v, x, n);
+  // Column x of plane p (x in [-(m + 1), n + m + 1)).
+  const auto at = [&](int p, int x) { return dv::load_unaligned(col[p] + static_cast<ptrdiff_t>(x + m + 1) * kD); };
+  dv run[5];
+  const dv taps0(static_cast<double>(m + 2));
+  for (int p = 0; p < 5; ++p) {
+    run[p] = at(p, 0) * taps0;
+    for (int x = 1; x < m; ++x) run[p] = run[p] + at(p, x);
+  }
+  const dv s(scale), reg(1e-3), one(1.0);
+  for (int x = 0; x < n; ++x) {
+    for (int p = 0; p < 5; ++p) run[p] = run[p] + (at(p, x + m) - at(p, x - m - 1));
+    const dv g11 = run[0] * s, g12 = run[1] * s, g22 = run[2] * s, h1 = run[3] * s, h2 = run[4] * s;
+    const dv idet = one / (g11 * g22 - g12 * g12 + reg);
+    ((g11 * h2 - g12 * h1) * idet).store_unaligned(ucol + static_cast<ptrdiff_t>(x) * kD);
+    ((g22 * h1 - g12 * h2) * idet).store_unaligned(vcol + static_cast<ptrdiff_t>(x) * kD);
+  }
+  for (int pl = 0; pl < 2; ++pl) {
+    const double* fc = pl == 0 ? ucol : vcol;
+    float* const* out = pl == 0 ? u + first : v + first;
+    int x = 0;
+    for (; x + 2 * kD <= n; x += 2 * kD) {  // two tiles of columns make one float vector per row
+      dv lo[kD], hi[kD];
+      for (int i = 0; i < kD; ++i) {
+        lo[i] = dv::load_unaligned(fc + static_cast<ptrdiff_t>(x + i) * kD);
+        hi[i] = dv::load_unaligned(fc + static_cast<ptrdiff_t>(x + kD + i) * kD);
+      }
+      simd::transpose_square<Arch>(lo);
+      simd::transpose_square<Arch>(hi);
+      for (int j = 0; j < kD; ++j) simd::from_double_halves<Arch>(lo[j], hi[j]).store_unaligned(out[j] + x);
+    }
+    for (; x < n; ++x)
+      for (int j = 0; j < kD; ++j) out[j][x] = static_cast<float>(fc[static_cast<ptrdiff_t>(x) * kD + j]);
+  }
+}
+
+void box_solve_rows_f64(const double* const* vsum, int rows, int m, double scale, float* const* u, float* const* v,
+                        int n, double* scratch) {
+  constexpr int kD = static_cast<int>(xsimd::batch<double, Arch>::size);
+  int first = 0;
+  if constexpr (kD > 1) {
+    for (; first + kD <= rows; first += kD) box_solve_lanes(vsum, rows, first, m, scale, u, v, n, scratch);
+  }
+  if (first == rows) return;
+  // Leftover rows, one at a time as the reference does them.
+  const double* rest[5 * kBoxSolveRows];
+  const int left = rows - first;
+  for (int p = 0; p < 5; ++p)
+    for (int j = 0; j < left; ++j) rest[p * left + j] = vsum[p * rows + first + j];
+  fs::box_solve_rows_f64(rest, left, m, scale, u + first, v + first, n, scratch);
 }
 
 void resample_row(const float* src, const int32_t* index, const float* frac, float* out, int n) {
@@ -406,7 +463,7 @@ const FarnebackRowTable* IRTRACK_ISA_FN(farneback_rows_table)() {
   static const FarnebackRowTable table{&sym_vertical,    &sym_horizontal, &poly_vertical, &poly_horizontal,
                                        &update_matrices, &box_vertical,   &box_slide,
                                        &window_solve,    &vsum_init_f64,  &vsum_slide_f64,
-                                       &fs::box_hsum_f64, &solve_f64,     &resample_row,
+                                       &box_solve_rows_f64, &resample_row,
                                        &blend_rows,      &minmax,
                                        &scale_to_u8};
   return &table;

@@ -4,10 +4,13 @@
 // and samples falling outside the image.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <vector>
 
+#include "kernels/common/linear_taps.h"
 #include "kernels/flow/farneback_rows.h"
 
 namespace irtrack {
@@ -92,32 +95,25 @@ TEST(FarnebackRows, WindowKernelsAndNormalisationMatchTheReferenceOnEveryIsa) {
         ASSERT_TRUE(same_bits(want.row(6), got.row(6), n)) << isa_name(isa) << " window_solve v";
       }
       // OpenCV-compatible float64 box sums.
-      std::vector<double> vref(5 * (n + 12)), vgot(5 * (n + 12)), gref(5 * n);
+      std::vector<double> vref(5 * (n + 12)), vgot(5 * (n + 12));
       double* vr[5];
       double* vg[5];
-      double* gr[5];
       for (int p = 0; p < 5; ++p) {
         vr[p] = vref.data() + p * (n + 12) + 6;
         vg[p] = vgot.data() + p * (n + 12) + 6;
-        gr[p] = gref.data() + p * n;
       }
       ref.vsum_init_f64(vr, rows.data(), 4, n);
       t.vsum_init_f64(vg, rows.data(), 4, n);
-      ref.vsum_slide_f64(vr, add, sub, n);
-      t.vsum_slide_f64(vg, add, sub, n);
       ASSERT_EQ(0, std::memcmp(vref.data(), vgot.data(), vref.size() * sizeof(double))) << isa_name(isa) << " vsum n=" << n;
+      ref.vsum_slide_f64(vr, vr, add, sub, n);  // in place
+      t.vsum_slide_f64(vg, vg, add, sub, n);
+      ASSERT_EQ(0, std::memcmp(vref.data(), vgot.data(), vref.size() * sizeof(double))) << isa_name(isa) << " vsum n=" << n;
+      std::vector<double> slid(vgot.size(), -1.0);
+      double* vs[5];
+      for (int p = 0; p < 5; ++p) vs[p] = slid.data() + p * (n + 12) + 6;
+      t.vsum_slide_f64(vs, vg, sub, add, n);  // into another row
       for (int p = 0; p < 5; ++p)
-        for (int i = 1; i <= 5; ++i) {
-          vr[p][-i] = vr[p][0];
-          vr[p][n - 1 + i] = vr[p][n - 1];
-        }
-      const double* cv[5] = {vr[0], vr[1], vr[2], vr[3], vr[4]};
-      ref.box_hsum_f64(cv, 4, gr, n);  // one scalar definition for every ISA (a running sum)
-      const double* cg[5] = {gr[0], gr[1], gr[2], gr[3], gr[4]};
-      ref.solve_f64(cg, 1.0 / 81, want.row(5), want.row(6), n);
-      t.solve_f64(cg, 1.0 / 81, got.row(5), got.row(6), n);
-      ASSERT_TRUE(same_bits(want.row(5), got.row(5), n)) << isa_name(isa) << " solve_f64 u n=" << n;
-      ASSERT_TRUE(same_bits(want.row(6), got.row(6), n)) << isa_name(isa) << " solve_f64 v";
+        for (int x = 0; x < n; ++x) ASSERT_EQ(vs[p][x], vg[p][x] + static_cast<double>(sub[p][x] - add[p][x]));
       float lo1 = INFINITY, hi1 = -INFINITY, lo2 = INFINITY, hi2 = -INFINITY;
       ref.minmax(in.row(20), n, &lo1, &hi1);
       t.minmax(in.row(20), n, &lo2, &hi2);
@@ -129,6 +125,96 @@ TEST(FarnebackRows, WindowKernelsAndNormalisationMatchTheReferenceOnEveryIsa) {
       ASSERT_EQ(u1, u2) << isa_name(isa) << " scale_to_u8";
     }
   }
+}
+
+// Vertical sums of `rows` rows (5 planes each) extended by m + 1 replicated values, as the
+// flow sweep hands them to box_solve_rows_f64.
+struct SumRows {
+  std::vector<std::vector<double>> data;
+  std::vector<const double*> ptrs;
+  SumRows(std::mt19937* rng, int rows, int n, int m) {
+    std::uniform_real_distribution<double> u(-2000.0, 2000.0);
+    for (int i = 0; i < 5 * rows; ++i) {
+      std::vector<double> r(static_cast<size_t>(n + 2 * (m + 1)));
+      double* c = r.data() + m + 1;
+      for (int x = 0; x < n; ++x) c[x] = u(*rng);
+      for (int k = 1; k <= m + 1; ++k) {
+        c[-k] = c[0];
+        c[n - 1 + k] = c[n - 1];
+      }
+      data.push_back(std::move(r));
+    }
+    // Row 1's G planes all equal: a rank-deficient window (as on straight edges), where the
+    // solve divides by the 1e-3 regulariser alone.
+    if (rows > 1) data[static_cast<size_t>(rows + 1)] = data[static_cast<size_t>(2 * rows + 1)] = data[1];
+    for (auto& r : data) ptrs.push_back(r.data() + m + 1);
+  }
+};
+
+TEST(FarnebackRows, BoxSolveRowsMatchTheReferenceOnEveryIsa) {
+  std::mt19937 rng(13);
+  for (int n : kLengths)
+    for (int m : {4, 2, 0})
+      for (int rows : {1, 2, 3, 4, 5, 8}) {
+        SumRows in(&rng, rows, n, m);
+        std::vector<double> scratch(box_solve_scratch(n, m));
+        std::vector<std::vector<float>> want(2 * rows, std::vector<float>(n)), got = want;
+        std::vector<float*> wu, wv, gu, gv;
+        for (int j = 0; j < rows; ++j) {
+          wu.push_back(want[j].data());
+          wv.push_back(want[rows + j].data());
+          gu.push_back(got[j].data());
+          gv.push_back(got[rows + j].data());
+        }
+        const double scale = 1.0 / ((2 * m + 1) * (2 * m + 1));
+        farneback_rows_reference().box_solve_rows_f64(in.ptrs.data(), rows, m, scale, wu.data(), wv.data(), n,
+                                                      scratch.data());
+        // The reference is OpenCV's running sum: the box sum with replicated borders, to rounding.
+        if (m == 4 && n >= 3) {
+          double g[5];
+          for (int p = 0; p < 5; ++p) {
+            g[p] = 0;
+            for (int j = -m; j <= m; ++j) g[p] += in.ptrs[p * rows][std::clamp(1 + j, 0, n - 1)];
+            g[p] *= scale;
+          }
+          const double idet = 1.0 / (g[0] * g[2] - g[1] * g[1] + 1e-3);
+          EXPECT_NEAR(want[0][1], (g[0] * g[4] - g[1] * g[3]) * idet, 1e-4 * (1 + std::fabs(want[0][1])));
+        }
+        for (Isa isa : available_isas()) {
+          for (auto& r : got) std::fill(r.begin(), r.end(), -7.0f);
+          farneback_rows_for(isa).box_solve_rows_f64(in.ptrs.data(), rows, m, scale, gu.data(), gv.data(), n,
+                                                     scratch.data());
+          for (int j = 0; j < 2 * rows; ++j)
+            ASSERT_TRUE(same_bits(want[j].data(), got[j].data(), n))
+                << isa_name(isa) << " box_solve_rows n=" << n << " m=" << m << " rows=" << rows << " out row " << j;
+        }
+      }
+}
+
+TEST(FarnebackRows, ResamplingMatchesTheReferenceOnEveryIsa) {
+  std::mt19937 rng(14);
+  for (int n : kLengths)
+    for (int src_n : {n, 2 * n + 1, std::max(1, n / 2)}) {
+      const LinearTaps taps = linear_taps(src_n, n);
+      Rows in(&rng, src_n, 2), want(&rng, n, 2), got(&rng, n, 2);
+      in.row(0)[0] = -0.0f;  // a kept sample must keep its sign
+      for (Isa isa : available_isas()) {
+        const FarnebackRowTable& t = farneback_rows_for(isa);
+        farneback_rows_reference().resample_row(in.row(0), taps.index.data(), taps.frac.data(), want.row(0), n);
+        t.resample_row(in.row(0), taps.index.data(), taps.frac.data(), got.row(0), n);
+        ASSERT_TRUE(same_bits(want.row(0), got.row(0), n)) << isa_name(isa) << " resample_row " << src_n << "->" << n;
+        for (int x = 0; x < n; ++x) {  // the formula itself
+          const int i = taps.index[static_cast<size_t>(x)];
+          const float f = taps.frac[static_cast<size_t>(x)];
+          const float w = f == 0.0f ? in.row(0)[i] : in.row(0)[i] * (1.0f - f) + in.row(0)[i + 1] * f;
+          ASSERT_EQ(0, std::memcmp(&w, want.row(0) + x, sizeof(float)));
+        }
+        farneback_rows_reference().blend_rows(in.row(0), in.row(1), 0.375f, 2.0f, want.row(1), std::min(n, src_n));
+        t.blend_rows(in.row(0), in.row(1), 0.375f, 2.0f, got.row(1), std::min(n, src_n));
+        ASSERT_TRUE(same_bits(want.row(1), got.row(1), std::min(n, src_n))) << isa_name(isa) << " blend_rows";
+        EXPECT_EQ(want.row(1)[0], (in.row(0)[0] * 0.625f + in.row(1)[0] * 0.375f) * 2.0f);
+      }
+    }
 }
 
 // R planes and flows for the matrix update on a w x h level; `offset` shifts every flow
