@@ -99,6 +99,12 @@ std::vector<Case> policy(int lanes) {
     cases.push_back({4, 9, w + 4, 6, 3, 3, 2, 1, 1, 1, 1, 1, 1});  // stride 2
   }
   cases.push_back({5, 4, 4 * n + 3, 5, 3, 3, 1, 1, 1, 1, 1, 1, 5});  // depthwise, 4-vector blocks + tail
+  // Wider depthwise rows (4-vector blocks, single vectors and a partial one), no padding,
+  // dilation 2, 5x5 with asymmetric pads.
+  cases.push_back({5, 4, 6 * n + 5, 5, 3, 3, 1, 1, 1, 1, 1, 1, 5});
+  cases.push_back({3, 5, 6 * n + 2, 3, 3, 3, 1, 0, 0, 0, 0, 1, 3});
+  cases.push_back({3, 7, 6 * n + 9, 3, 3, 3, 1, 2, 2, 2, 2, 2, 3});
+  cases.push_back({4, 5, 5 * n + 1, 4, 5, 5, 1, 2, 3, 2, 1, 1, 4});
   cases.push_back({3, 5, 8 * n + 9, 3, 3, 3, 2, 1, 1, 1, 1, 1, 3});  // the same at stride 2
   cases.push_back({4, 16, 2 * n + 8, 5, 2, 2, 2, 0, 0, 0, 0, 1, 1});  // AFPN 2x2 stride 2
   cases.push_back({3, 16, 4 * n, 5, 4, 4, 4, 0, 0, 0, 0, 1, 1});      // 4x4 stride 4
