@@ -71,39 +71,89 @@ inline void panel_block(const float* w, const float* panel, int64_t icg, int64_t
     }
 }
 
-// The zero-padded, stride-deinterleaved copy of input rows: panel row (c, u, phase p), index j
-// holds input column p + stride * j - pad_left of input row iy(u), or 0 outside the image.
+// The zero-padded, stride-deinterleaved copy of one input row `src`: `phases` (stride_w)
+// panel rows of len floats; index j of phase p holds input column p + stride * j - pad_left,
+// or 0 outside the image.
+void build_panel_row(const Conv2dShape& s, const float* src, int64_t len, float* dst_row) {
+  const int64_t phases = s.stride_w;
+  for (int64_t p = 0; p < phases; ++p) {
+    float* dst = dst_row + p * len;
+    if (phases == 1) {
+      // Contiguous: zeros, the row, zeros.
+      const int64_t lead = std::min<int64_t>(s.pad_left, len);
+      std::fill(dst, dst + lead, 0.0f);
+      const int64_t n = std::min<int64_t>(s.iw, len - lead);
+      std::memcpy(dst + lead, src, static_cast<size_t>(std::max<int64_t>(n, 0)) * sizeof(float));
+      std::fill(dst + lead + std::max<int64_t>(n, 0), dst + len, 0.0f);
+      continue;
+    }
+    // Strided: index j holds column p + phases * j - pad_left. The in-image range of j is
+    // copied branch-free (a loop the compiler vectorises), the rest is zero.
+    const int64_t c0 = p - s.pad_left;  // column of j = 0
+    const int64_t j_lo = std::min<int64_t>(len, c0 >= 0 ? 0 : (-c0 + phases - 1) / phases);
+    const int64_t j_hi = std::max<int64_t>(j_lo, std::min<int64_t>(len, s.iw - c0 > 0 ? (s.iw - c0 + phases - 1) / phases : 0));
+    std::fill(dst, dst + j_lo, 0.0f);
+    const float* from = src + (c0 + phases * j_lo);
+    for (int64_t j = j_lo; j < j_hi; ++j) dst[j] = from[phases * (j - j_lo)];
+    std::fill(dst + j_hi, dst + len, 0.0f);
+  }
+}
+
+// The panel of output row oy: for channels [c_begin, c_begin + channels) and kernel rows u,
+// panel row ((c * kh + u) * phases + p) is build_panel_row of input row iy(u) (rows outside
+// the image are left as they are: the kernels skip them).
 void build_panel(const Conv2dShape& s, const float* x_img, int64_t c_begin, int64_t channels, int64_t oy,
                  int64_t len, float* panel) {
-  const int64_t phases = s.stride_w;
   for (int64_t c = 0; c < channels; ++c)
     for (int64_t u = 0; u < s.kh; ++u) {
       const int64_t iy = oy * s.stride_h - s.pad_top + u * s.dil_h;
       if (iy < 0 || iy >= s.ih) continue;
-      const float* src = x_img + ((c_begin + c) * s.ih + iy) * s.iw;
-      for (int64_t p = 0; p < phases; ++p) {
-        float* dst = panel + ((c * s.kh + u) * phases + p) * len;
-        if (phases == 1) {
-          // Contiguous: zeros, the row, zeros.
-          const int64_t lead = std::min<int64_t>(s.pad_left, len);
-          std::fill(dst, dst + lead, 0.0f);
-          const int64_t n = std::min<int64_t>(s.iw, len - lead);
-          std::memcpy(dst + lead, src, static_cast<size_t>(std::max<int64_t>(n, 0)) * sizeof(float));
-          std::fill(dst + lead + std::max<int64_t>(n, 0), dst + len, 0.0f);
-          continue;
-        }
-        // Strided: index j holds column p + phases * j - pad_left. The in-image range of j is
-        // copied branch-free (a loop the compiler vectorises), the rest is zero.
-        const int64_t c0 = p - s.pad_left;  // column of j = 0
-        const int64_t j_lo = std::min<int64_t>(len, c0 >= 0 ? 0 : (-c0 + phases - 1) / phases);
-        const int64_t j_hi = std::max<int64_t>(j_lo, std::min<int64_t>(len, s.iw - c0 > 0 ? (s.iw - c0 + phases - 1) / phases : 0));
-        std::fill(dst, dst + j_lo, 0.0f);
-        const float* from = src + (c0 + phases * j_lo);
-        for (int64_t j = j_lo; j < j_hi; ++j) dst[j] = from[phases * (j - j_lo)];
-        std::fill(dst + j_hi, dst + len, 0.0f);
-      }
+      build_panel_row(s, x_img + ((c_begin + c) * s.ih + iy) * s.iw, len, panel + (c * s.kh + u) * s.stride_w * len);
     }
 }
+
+// The depthwise kernels' panel rows of one channel, by input row: consecutive output rows
+// share kernel rows (kh - 1 of them at stride 1), so each input row is de-interleaved once
+// per channel and row range instead of once per kernel row that reads it.
+class PanelRowCache {
+ public:
+  PanelRowCache(const Conv2dShape& s, const float* x_img, int64_t len, float* slots)
+      : s_(s), x_img_(x_img), len_(len), slots_(slots) {}
+  void start_channel(int64_t c) {
+    channel_ = c;
+    for (int64_t i = 0; i < s_.kh; ++i) row_[i] = -1;
+  }
+  // rows[u] = the panel row (all phases) of input row iy[u], for the u with ok[u]. The kh
+  // slots hold the last output row's rows; a missing row takes a slot no current row uses.
+  void fetch(const int64_t* iy, const bool* ok, const float** rows) {
+    bool used[16] = {};
+    bool found[16] = {};
+    for (int64_t u = 0; u < s_.kh; ++u)
+      for (int64_t i = 0; ok[u] && i < s_.kh; ++i)
+        if (row_[i] == iy[u]) {
+          rows[u] = slot(i);
+          used[i] = found[u] = true;
+        }
+    for (int64_t u = 0; u < s_.kh; ++u) {
+      if (!ok[u] || found[u]) continue;
+      int64_t i = 0;
+      while (used[i]) ++i;
+      used[i] = true;
+      row_[i] = iy[u];
+      build_panel_row(s_, x_img_ + (channel_ * s_.ih + iy[u]) * s_.iw, len_, slot(i));
+      rows[u] = slot(i);
+    }
+  }
+
+ private:
+  float* slot(int64_t i) { return slots_ + i * s_.stride_w * len_; }
+  const Conv2dShape& s_;
+  const float* x_img_;
+  int64_t len_;
+  float* slots_;
+  int64_t channel_ = -1;
+  int64_t row_[16];
+};
 
 void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float* panel) {
   const Conv2dShape& s = a.s;
@@ -225,14 +275,14 @@ void pointwise(const Conv2dFastArgs& a, int64_t n, int64_t p_begin, int64_t p_en
 }
 
 // The depthwise taps of NV vectors of output pixels from ox0: K = kh x kw in order, rows
-// outside the image skipped (as the reference skips them).
+// outside the image skipped (as the reference skips them); rows[u] is kernel row u's panel row.
 template <int NV>
-inline void depthwise_sum(const Conv2dShape& s, const float* panel, int64_t len, const float* w, const bool* row_ok,
+inline void depthwise_sum(const Conv2dShape& s, const float* const* rows, const float* w, const bool* row_ok,
                           const int64_t* tap_off, int64_t ox0, F (&acc)[NV]) {
   for (int j = 0; j < NV; ++j) acc[j] = F(0.0f);
   for (int64_t u = 0; u < s.kh; ++u) {
     if (!row_ok[u]) continue;
-    const float* row = panel + u * s.stride_w * len + ox0;
+    const float* row = rows[u] + ox0;
     for (int64_t v = 0; v < s.kw; ++v) {
       const F wv(w[u * s.kw + v]);
       for (int j = 0; j < NV; ++j) acc[j] = simd::fma_exact<Arch>(wv, F::load_unaligned(row + tap_off[v] + j * kW), acc[j]);
@@ -242,24 +292,25 @@ inline void depthwise_sum(const Conv2dShape& s, const float* panel, int64_t len,
 
 // Depthwise, output row oy of channel c of image n into y_row (ow floats): the channel's
 // panel, weights as given [c][kh][kw].
-void depthwise_row(const Conv2dFastArgs& a, const float* x_img, int64_t c, int64_t oy, const int64_t* tap_off,
-                   float* panel, float* y_row) {
+void depthwise_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const int64_t* tap_off, PanelRowCache* cache,
+                   float* y_row) {
   const Conv2dShape& s = a.s;
-  const int64_t len = a.panel_len;
   const float* w = a.w + c * s.kh * s.kw;
   bool row_ok[16];
+  int64_t iy[16];
+  const float* rows[16] = {};
   for (int64_t u = 0; u < s.kh; ++u) {
-    const int64_t iy = oy * s.stride_h - s.pad_top + u * s.dil_h;
-    row_ok[u] = iy >= 0 && iy < s.ih;
+    iy[u] = oy * s.stride_h - s.pad_top + u * s.dil_h;
+    row_ok[u] = iy[u] >= 0 && iy[u] < s.ih;
   }
-  build_panel(s, x_img, c, 1, oy, len, panel);
+  cache->fetch(iy, row_ok, rows);
   // Four vectors at a time: four independent fma chains (a 9-tap chain alone waits on the
   // fma latency every tap), then their activations side by side; the rest one at a time.
   constexpr int kDwNv = 4;
   int64_t ox0 = 0;
   for (; ox0 + kDwNv * kW <= s.ow; ox0 += kDwNv * kW) {
     F acc[kDwNv];
-    depthwise_sum<kDwNv>(s, panel, len, w, row_ok, tap_off, ox0, acc);
+    depthwise_sum<kDwNv>(s, rows, w, row_ok, tap_off, ox0, acc);
     for (int j = 0; j < kDwNv; ++j) {
       if (a.bias) acc[j] = acc[j] + F(a.bias[c]);
       activate(a.act, acc[j]).store_unaligned(y_row + ox0 + j * kW);
@@ -268,7 +319,7 @@ void depthwise_row(const Conv2dFastArgs& a, const float* x_img, int64_t c, int64
   alignas(64) float tmp[16];
   for (; ox0 < s.ow; ox0 += kW) {
     F acc[1];
-    depthwise_sum<1>(s, panel, len, w, row_ok, tap_off, ox0, acc);
+    depthwise_sum<1>(s, rows, w, row_ok, tap_off, ox0, acc);
     if (a.bias) acc[0] = acc[0] + F(a.bias[c]);
     const F out = activate(a.act, acc[0]);
     const int64_t count = std::min<int64_t>(kW, s.ow - ox0);
@@ -293,10 +344,12 @@ void depthwise_rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64
   const int64_t plane = s.oh * s.ow;
   int64_t tap_off[16];
   depthwise_taps(a, tap_off);
-  const float* x_img = a.x + n * s.ic * s.ih * s.iw;
-  for (int64_t c = 0; c < s.oc; ++c)
+  PanelRowCache cache(s, a.x + n * s.ic * s.ih * s.iw, a.panel_len, panel);
+  for (int64_t c = 0; c < s.oc; ++c) {
+    cache.start_channel(c);
     for (int64_t oy = row_begin; oy < row_end; ++oy)
-      depthwise_row(a, x_img, c, oy, tap_off, panel, a.y + (n * s.oc + c) * plane + oy * s.ow);
+      depthwise_row(a, c, oy, tap_off, &cache, a.y + (n * s.oc + c) * plane + oy * s.ow);
+  }
 }
 
 // A depthwise convolution and the 1x1 that consumes it, per block of output rows: the
@@ -312,12 +365,14 @@ void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw
   float* tail = buf + s.oc * block;
   int64_t tap_off[16];
   depthwise_taps(dw, tap_off);
-  const float* x_img = dw.x + n * s.ic * s.ih * s.iw;
+  PanelRowCache cache(s, dw.x + n * s.ic * s.ih * s.iw, dw.panel_len, panel);
   float* y_img = pw.y + n * pw.s.oc * plane;
   for (int64_t r0 = row_begin; r0 < row_end; r0 += rows) {
     const int64_t r1 = std::min(r0 + rows, row_end);
-    for (int64_t c = 0; c < s.oc; ++c)
-      for (int64_t oy = r0; oy < r1; ++oy) depthwise_row(dw, x_img, c, oy, tap_off, panel, buf + c * block + (oy - r0) * s.ow);
+    for (int64_t c = 0; c < s.oc; ++c) {
+      cache.start_channel(c);
+      for (int64_t oy = r0; oy < r1; ++oy) depthwise_row(dw, c, oy, tap_off, &cache, buf + c * block + (oy - r0) * s.ow);
+    }
     pointwise_range(pw, buf, block, y_img + r0 * s.ow, plane, 0, (r1 - r0) * s.ow, tail);
   }
 }
