@@ -234,9 +234,10 @@ class FusedDepthwisePointwiseKernel : public ScratchConvKernel {
 // Where Winograd wins over the direct kernel (bench_kernels): enough channels for its
 // products to dominate its transforms.
 bool winograd_wins(const Conv2dShape& s) { return winograd_applicable(s) && s.ic >= 32 && s.oc >= 32; }
-// Where F(4x4) beats F(2x2) (bench_kernels' layer shapes: 256 -> 256 at 128x160 and 64x80;
-// it loses at 256 -> 64 and on planes of 32x40 and below, where its 6x6 transforms dominate).
-bool winograd_f4_wins(const Conv2dShape& s) { return s.ic >= 128 && s.oc >= 128 && s.oh * s.ow >= 64 * 80; }
+// Where F(4x4) beats F(2x2) (bench_kernels' layer shapes: from 256 input channels at 128x160
+// and 64x80 — 256 -> 256 and 256 -> 64 (19.8 vs 22.9 ms at 128x160); it loses with 64 input
+// channels at 128x160 and on planes of 32x40 and below, where its 6x6 transforms dominate).
+bool winograd_f4_wins(const Conv2dShape& s) { return s.ic >= 128 && s.oh * s.ow >= 64 * 80; }
 
 // The one place the kernel for a layer is chosen (create_conv and conv_layers).
 ConvPath choose_path(const ConvParams& p, const TensorInfo* w, const KernelOptions& k) {

@@ -367,9 +367,17 @@ void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw
   depthwise_taps(dw, tap_off);
   PanelRowCache cache(s, dw.x + n * s.ic * s.ih * s.iw, dw.panel_len, panel);
   float* y_img = pw.y + n * pw.s.oc * plane;
+  const float* x_img = dw.x + n * s.ic * s.ih * s.iw;
   for (int64_t r0 = row_begin; r0 < row_end; r0 += rows) {
     const int64_t r1 = std::min(r0 + rows, row_end);
+    // Input rows the next block adds, fetched ahead one channel at a time: each block reads a
+    // few short rows per channel, planes apart, too short for the hardware prefetcher.
+    const int64_t next_lo = std::max<int64_t>(0, (r1 + rows - 1) * s.stride_h - s.pad_top - (rows - 1) * s.stride_h);
+    const int64_t next_hi = std::min<int64_t>(s.ih, (r1 + rows - 1) * s.stride_h - s.pad_top + (s.kh - 1) * s.dil_h + 1);
     for (int64_t c = 0; c < s.oc; ++c) {
+      if (r1 < row_end)
+        for (int64_t iy = next_lo; iy < next_hi; ++iy)
+          for (int64_t col = 0; col < s.iw; col += 16) __builtin_prefetch(x_img + (c * s.ih + iy) * s.iw + col);
       cache.start_channel(c);
       for (int64_t oy = r0; oy < r1; ++oy) depthwise_row(dw, c, oy, tap_off, &cache, buf + c * block + (oy - r0) * s.ow);
     }
