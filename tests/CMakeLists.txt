@@ -50,6 +50,7 @@ irtrack_test(test_engine
   engine/test_softmax_fast.cpp
   engine/test_maxpool_fast.cpp
   engine/test_resize_fast.cpp
+  engine/test_binary_fast.cpp
   engine/test_winograd.cpp)
 irtrack_test(test_framediff
   framediff/test_dynamics_rows.cpp

@@ -3,10 +3,12 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "engine/ops/op_defs.h"
 #include "engine/ops/op_support.h"
 #include "kernels/eltwise/activation_reference.h"
+#include "kernels/eltwise/binary_fast.h"
 #include "kernels/eltwise/binary_reference.h"
 
 namespace irtrack {
@@ -72,7 +74,8 @@ void coalesce(NdShape* s, int64_t* sa, int64_t* sb) {
 
 class BinaryKernel : public OpKernel {
  public:
-  explicit BinaryKernel(BinaryOp op) : op_(op) {}
+  // `fast`: the SIMD float32 rows (kernels/eltwise/binary_fast.h), or null for the reference.
+  BinaryKernel(BinaryOp op, const BinaryFastTable* fast) : op_(op), fast_(fast) {}
   Status run(const TensorRef* in, size_t, const TensorRef* out, size_t, ThreadPool* pool) override {
     NdShape os = out[0].shape;
     int64_t sa[kMaxRank], sb[kMaxRank];
@@ -98,15 +101,23 @@ class BinaryKernel : public OpKernel {
   template <class T>
   void dispatch(const TensorRef* in, const TensorRef* out, const NdShape& os, const int64_t* sa, const int64_t* sb,
                 size_t b, size_t e) const {
+    if constexpr (std::is_same_v<T, float>) {
+      if (fast_) {
+        binary_fast_f32(*fast_, op_, os, in[0].as<const float>(), sa, in[1].as<const float>(), sb, out[0].as<float>(),
+                        static_cast<int64_t>(b), static_cast<int64_t>(e));
+        return;
+      }
+    }
     binary_reference<T>(op_, os, in[0].as<const T>(), sa, in[1].as<const T>(), sb, out[0].as<T>(),
                         static_cast<int64_t>(b), static_cast<int64_t>(e));
   }
   BinaryOp op_;
+  const BinaryFastTable* fast_;
 };
 
 template <BinaryOp kOp>
-Status create_binary(const Graph&, const Node&, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
-  out->reset(new BinaryKernel(kOp));
+Status create_binary(const Graph&, const Node&, const KernelOptions& k, std::unique_ptr<OpKernel>* out) {
+  out->reset(new BinaryKernel(kOp, k.set == KernelSet::kFast ? binary_fast_table(active_isa()) : nullptr));
   return Status::Ok();
 }
 

@@ -45,13 +45,8 @@ void binary_reference(BinaryOp op, const NdShape& out, const T* a, const int64_t
   const int64_t inner = r ? out.d[r - 1] : 1;
   const int64_t ia = r ? as[r - 1] : 0, ib = r ? bs[r - 1] : 0;
   for (int64_t row = row_begin; row < row_end; ++row) {
-    int64_t rem = row, oa = 0, ob = 0;
-    for (int j = r - 2; j >= 0; --j) {
-      const int64_t k = rem % out.d[j];
-      rem /= out.d[j];
-      oa += k * as[j];
-      ob += k * bs[j];
-    }
+    int64_t oa, ob;
+    binary_row_offsets(out, as, bs, row, &oa, &ob);
     T* o = dst + row * inner;
     switch (op) {
       case BinaryOp::kAdd: row_loop<T, BinaryOp::kAdd>(inner, a + oa, ia, b + ob, ib, o); break;

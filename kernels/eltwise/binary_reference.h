@@ -18,6 +18,19 @@ template <class T>
 void binary_reference(BinaryOp op, const NdShape& out, const T* a, const int64_t* a_strides, const T* b,
                       const int64_t* b_strides, T* dst, int64_t row_begin, int64_t row_end);
 
+// Offsets of row `row` of `out` (all dimensions but the last) into each operand.
+inline void binary_row_offsets(const NdShape& out, const int64_t* a_strides, const int64_t* b_strides, int64_t row,
+                               int64_t* oa, int64_t* ob) {
+  int64_t rem = row;
+  *oa = *ob = 0;
+  for (int j = out.rank - 2; j >= 0; --j) {
+    const int64_t k = rem % out.d[j];
+    rem /= out.d[j];
+    *oa += k * a_strides[j];
+    *ob += k * b_strides[j];
+  }
+}
+
 // Rows of `out` (all dimensions but the last), for splitting over threads.
 inline int64_t binary_rows(const NdShape& out) {
   int64_t rows = 1;
