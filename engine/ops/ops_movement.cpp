@@ -6,6 +6,7 @@
 
 #include "engine/ops/op_defs.h"
 #include "engine/ops/op_support.h"
+#include "engine/ops/slice_plan.h"
 #include "kernels/tensor/strided_copy.h"
 
 namespace irtrack {
@@ -201,9 +202,7 @@ Status create_split(const Graph& g, const Node& n, const KernelOptions&, std::un
 }
 
 // ---- Slice ----
-struct SlicePlan {
-  std::vector<int64_t> start, step, len;  // per input axis
-};
+}  // namespace
 
 Status slice_plan(const Graph& g, const Node& n, SlicePlan* p) {
   const TensorInfo* x = input_tensor(g, n, 0);
@@ -249,6 +248,8 @@ Status slice_plan(const Graph& g, const Node& n, SlicePlan* p) {
   }
   return Status::Ok();
 }
+
+namespace {
 
 Status infer_slice(const Graph& g, const Node& n, std::vector<TensorType>* outs) {
   IRTRACK_RETURN_IF_ERROR(check_arity(n, 3, 5, 1));
