@@ -47,10 +47,12 @@ inline void store_block(F (&acc)[kMr][NV], const float* bias, int64_t oc0, int64
 }
 
 // One register block over a panel: K = icg x kh x kw taps in order; rows whose input row is
-// outside the image are skipped (the reference skips them too).
+// outside the image are skipped (the reference skips them too). Kernel row u of channel c is
+// panel row (c * kh + slot[u]).
 template <int NV>
-inline void panel_block(const float* w, const float* panel, int64_t icg, int64_t kh, int64_t kw, int64_t phases,
-                        int64_t len, const int64_t* tap_off, const bool* row_ok, int64_t ox0, F (&acc)[kMr][NV]) {
+inline void panel_block(const float* w, const float* panel, const int64_t* slot, int64_t icg, int64_t kh, int64_t kw,
+                        int64_t phases, int64_t len, const int64_t* tap_off, const bool* row_ok, int64_t ox0,
+                        F (&acc)[kMr][NV]) {
   for (int m = 0; m < kMr; ++m)
     for (int j = 0; j < NV; ++j) acc[m][j] = F(0.0f);
   for (int64_t c = 0; c < icg; ++c)
@@ -59,7 +61,7 @@ inline void panel_block(const float* w, const float* panel, int64_t icg, int64_t
         w += kw * kMr;
         continue;
       }
-      const float* row = panel + (c * kh + u) * phases * len + ox0;
+      const float* row = panel + (c * kh + slot[u]) * phases * len + ox0;
       for (int64_t v = 0; v < kw; ++v, w += kMr) {
         F xv[NV];
         for (int j = 0; j < NV; ++j) xv[j] = F::load_unaligned(row + tap_off[v] + j * kW);
@@ -69,6 +71,12 @@ inline void panel_block(const float* w, const float* panel, int64_t icg, int64_t
         }
       }
     }
+}
+
+// dst[j] = from[S * j] for j < n.
+template <int S>
+inline void copy_every(float* dst, const float* from, int64_t n) {
+  for (int64_t j = 0; j < n; ++j) dst[j] = from[S * j];
 }
 
 // The zero-padded, stride-deinterleaved copy of one input row `src`: `phases` (stride_w)
@@ -94,7 +102,13 @@ void build_panel_row(const Conv2dShape& s, const float* src, int64_t len, float*
     const int64_t j_hi = std::max<int64_t>(j_lo, std::min<int64_t>(len, s.iw - c0 > 0 ? (s.iw - c0 + phases - 1) / phases : 0));
     std::fill(dst, dst + j_lo, 0.0f);
     const float* from = src + (c0 + phases * j_lo);
-    for (int64_t j = j_lo; j < j_hi; ++j) dst[j] = from[phases * (j - j_lo)];
+    switch (phases) {  // the strides the models use, as constants the compiler vectorises
+      case 2: copy_every<2>(dst + j_lo, from, j_hi - j_lo); break;
+      case 4: copy_every<4>(dst + j_lo, from, j_hi - j_lo); break;
+      case 8: copy_every<8>(dst + j_lo, from, j_hi - j_lo); break;
+      default:
+        for (int64_t j = j_lo; j < j_hi; ++j) dst[j] = from[phases * (j - j_lo)];
+    }
     std::fill(dst + j_hi, dst + len, 0.0f);
   }
 }
@@ -162,14 +176,30 @@ void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end
   int64_t tap_off[16];
   for (int64_t v = 0; v < s.kw; ++v) tap_off[v] = ((v * s.dil_w) % s.stride_w) * len + (v * s.dil_w) / s.stride_w;
   const float* x_img = a.x + n * s.ic * s.ih * s.iw;
+  // One group, undilated rows: the kh input rows of an output row are consecutive, so input
+  // row iy can live in panel slot iy mod kh and stay there for the next output rows that read
+  // it — each input row is de-interleaved once instead of once per kernel row.
+  const bool keep_rows = s.groups == 1 && s.dil_h == 1;
+  int64_t slot_row[16];  // the input row each slot holds (keep_rows)
+  for (int64_t i = 0; i < s.kh; ++i) slot_row[i] = -1;
   for (int64_t oy = row_begin; oy < row_end; ++oy) {
     bool row_ok[16];
+    int64_t slot[16];
     for (int64_t u = 0; u < s.kh; ++u) {
       const int64_t iy = oy * s.stride_h - s.pad_top + u * s.dil_h;
       row_ok[u] = iy >= 0 && iy < s.ih;
+      slot[u] = u;
+      if (keep_rows && row_ok[u]) {
+        slot[u] = iy % s.kh;
+        if (slot_row[slot[u]] != iy) {
+          for (int64_t c = 0; c < icg; ++c)
+            build_panel_row(s, x_img + (c * s.ih + iy) * s.iw, len, panel + (c * s.kh + slot[u]) * s.stride_w * len);
+          slot_row[slot[u]] = iy;
+        }
+      }
     }
     for (int64_t g = 0; g < s.groups; ++g) {
-      build_panel(s, x_img, g * icg, icg, oy, len, panel);
+      if (!keep_rows) build_panel(s, x_img, g * icg, icg, oy, len, panel);
       for (int64_t b = 0; b < nb; ++b) {
         const float* w = a.w + (g * nb + b) * k * kMr;
         const int64_t oc0 = g * ocg + b * kMr, valid = std::min<int64_t>(kMr, ocg - b * kMr);
@@ -178,11 +208,11 @@ void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end
           const int64_t count = std::min<int64_t>(2 * kW, s.ow - ox0);
           if (count > kW) {
             F acc[kMr][2];
-            panel_block<2>(w, panel, icg, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
+            panel_block<2>(w, panel, slot, icg, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
             store_block<2>(acc, a.bias, oc0, valid, a.act, y + ox0, plane, count);
           } else {
             F acc[kMr][1];
-            panel_block<1>(w, panel, icg, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
+            panel_block<1>(w, panel, slot, icg, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
             store_block<1>(acc, a.bias, oc0, valid, a.act, y + ox0, plane, count);
           }
         }
