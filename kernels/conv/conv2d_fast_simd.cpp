@@ -169,6 +169,21 @@ class PanelRowCache {
   int64_t row_[16];
 };
 
+// Pixel vectors per register block of the direct kernel: 3 where 32 registers hold 8 x 3
+// accumulators, else 2.
+constexpr int kDirectNv = kW >= 16 ? 3 : 2;
+
+// One NV-vector block of output pixels from ox0 for output channels [oc0, oc0 + valid).
+template <int NV>
+inline void direct_block(const Conv2dFastArgs& a, const float* w, const float* panel, const int64_t* slot, int64_t len,
+                         const int64_t* tap_off, const bool* row_ok, int64_t ox0, int64_t oc0, int64_t valid, float* y,
+                         int64_t plane, int64_t count) {
+  const Conv2dShape& s = a.s;
+  F acc[kMr][NV];
+  panel_block<NV>(w, panel, slot, s.ic / s.groups, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
+  store_block<NV>(acc, a.bias, oc0, valid, a.act, y + ox0, plane, count);
+}
+
 void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float* panel) {
   const Conv2dShape& s = a.s;
   const int64_t icg = s.ic / s.groups, ocg = s.oc / s.groups, k = icg * s.kh * s.kw;
@@ -204,17 +219,16 @@ void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end
         const float* w = a.w + (g * nb + b) * k * kMr;
         const int64_t oc0 = g * ocg + b * kMr, valid = std::min<int64_t>(kMr, ocg - b * kMr);
         float* y = a.y + (n * s.oc + oc0) * plane + oy * s.ow;
-        for (int64_t ox0 = 0; ox0 < s.ow; ox0 += 2 * kW) {
-          const int64_t count = std::min<int64_t>(2 * kW, s.ow - ox0);
-          if (count > kW) {
-            F acc[kMr][2];
-            panel_block<2>(w, panel, slot, icg, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
-            store_block<2>(acc, a.bias, oc0, valid, a.act, y + ox0, plane, count);
-          } else {
-            F acc[kMr][1];
-            panel_block<1>(w, panel, slot, icg, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
-            store_block<1>(acc, a.bias, oc0, valid, a.act, y + ox0, plane, count);
-          }
+        for (int64_t ox0 = 0; ox0 < s.ow;) {
+          // Pixel blocks of up to kDirectNv vectors: 3 on 16-lane ISAs (24 accumulators, more
+          // fmas per load), except that 4 vectors left go as 2 + 2 rather than 3 + 1.
+          const int64_t left = (s.ow - ox0 + kW - 1) / kW;
+          const int nv = left >= kDirectNv && !(kDirectNv == 3 && left == 4) ? kDirectNv : (left >= 2 ? 2 : 1);
+          const int64_t count = std::min<int64_t>(nv * kW, s.ow - ox0);
+          if (nv == 3) direct_block<kDirectNv>(a, w, panel, slot, len, tap_off, row_ok, ox0, oc0, valid, y, plane, count);
+          else if (nv == 2) direct_block<2>(a, w, panel, slot, len, tap_off, row_ok, ox0, oc0, valid, y, plane, count);
+          else direct_block<1>(a, w, panel, slot, len, tap_off, row_ok, ox0, oc0, valid, y, plane, count);
+          ox0 += nv * kW;
         }
       }
     }

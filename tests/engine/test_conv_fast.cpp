@@ -106,6 +106,9 @@ std::vector<Case> policy(int lanes) {
   cases.push_back({3, 7, 6 * n + 9, 3, 3, 3, 1, 2, 2, 2, 2, 2, 3});
   cases.push_back({4, 5, 5 * n + 1, 4, 5, 5, 1, 2, 3, 2, 1, 1, 4});
   cases.push_back({3, 5, 8 * n + 9, 3, 3, 3, 2, 1, 1, 1, 1, 1, 3});  // the same at stride 2
+  // Wide direct rows: pixel blocks of 3 + 3 vectors, and 3 + 2 + 2 (stride 2, partial last).
+  cases.push_back({3, 5, 5 * n + 3, 9, 3, 3, 1, 1, 1, 1, 1, 1, 1});
+  cases.push_back({4, 7, 14 * n - 3, 10, 3, 3, 2, 1, 1, 1, 1, 1, 1});
   cases.push_back({4, 16, 2 * n + 8, 5, 2, 2, 2, 0, 0, 0, 0, 1, 1});  // AFPN 2x2 stride 2
   cases.push_back({3, 16, 4 * n, 5, 4, 4, 4, 0, 0, 0, 0, 1, 1});      // 4x4 stride 4
   cases.push_back({2, 16, 8 * n, 3, 8, 8, 8, 0, 0, 0, 0, 1, 1});      // 8x8 stride 8
