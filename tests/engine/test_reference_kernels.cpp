@@ -209,6 +209,53 @@ TEST(StridedCopy, TransposeAndReverse) {
   EXPECT_EQ(y, (std::vector<int32_t>{5, 4, 3, 2, 1, 0}));
 }
 
+// Every element of a strided copy against its definition, for 4-byte elements (the tiled
+// path whenever the inner stride is not 1) and 2-byte ones: transposes of the last two axes
+// with sizes around the tile, a 4-D permutation, a broadcast axis, a reversed axis, row
+// ranges split as threads split them.
+TEST(StridedCopy, EveryElementWhereItsStridesSay) {
+  struct Case { std::vector<int64_t> dims, strides; int64_t base; };
+  const std::vector<Case> cases = {
+      {{3, 2}, {1, 3}, 0},                  // [2, 3] transposed
+      {{33, 17}, {1, 33}, 0},               // [17, 33] transposed: partial tiles both ways
+      {{2, 20, 31}, {620, 1, 20}, 0},       // batched [31, 20] transposed
+      {{16, 4, 40}, {40, 640, 1}, 0},       // inner stride 1: rows copied whole
+      {{3, 5, 7, 2}, {2, 42, 6, 1}, 0},     // a 4-D permutation, inner stride 1
+      {{4, 18}, {0, 4}, 0},                 // broadcast rows, strided columns
+      {{5, 19}, {1, -5}, 90},               // reversed columns
+      {{27, 2}, {1, 27}, 0}};               // the head's [N, 2] -> [2, N] shape, small
+  for (const Case& c : cases) {
+    NdShape d;
+    d.rank = static_cast<int>(c.dims.size());
+    int64_t rows = 1, inner = c.dims.back();
+    for (int j = 0; j < d.rank; ++j) d.d[j] = c.dims[static_cast<size_t>(j)];
+    for (int j = 0; j + 1 < d.rank; ++j) rows *= d.d[j];
+    std::vector<int32_t> x(4000);  // the largest offset of any case (2559) is inside, values fit int16
+    for (size_t i = 0; i < x.size(); ++i) x[i] = static_cast<int32_t>(i * 7 + 3);
+    std::vector<int32_t> want(static_cast<size_t>(rows * inner));
+    for (int64_t e = 0; e < rows * inner; ++e) {
+      int64_t rem = e, off = c.base;
+      for (int j = d.rank - 1; j >= 0; --j) {
+        off += (rem % d.d[j]) * c.strides[static_cast<size_t>(j)];
+        rem /= d.d[j];
+      }
+      want[static_cast<size_t>(e)] = x[static_cast<size_t>(off)];
+    }
+    std::vector<int32_t> got(want.size() + 4, -1);
+    const int64_t cut = rows / 3 + 1;  // split mid-tile
+    const auto* src = reinterpret_cast<const uint8_t*>(x.data() + c.base);
+    strided_copy_rows(4, d, src, c.strides.data(), reinterpret_cast<uint8_t*>(got.data()), 0, std::min(cut, rows));
+    strided_copy_rows(4, d, src, c.strides.data(), reinterpret_cast<uint8_t*>(got.data()), std::min(cut, rows), rows);
+    for (size_t i = 0; i < want.size(); ++i) ASSERT_EQ(want[i], got[i]) << "element " << i << " of case " << &c - cases.data();
+    EXPECT_EQ(got[want.size()], -1);
+    // The same copy of 2-byte elements (the generic path).
+    std::vector<int16_t> x16(x.begin(), x.end()), got16(want.size(), -1);
+    strided_copy(2, d, reinterpret_cast<const uint8_t*>(x16.data() + c.base), c.strides.data(),
+                 reinterpret_cast<uint8_t*>(got16.data()));
+    for (size_t i = 0; i < want.size(); ++i) ASSERT_EQ(static_cast<int16_t>(want[i]), got16[i]) << "2-byte element " << i << " of case " << &c - cases.data();
+  }
+}
+
 }  // namespace
 }  // namespace irtrack
 
