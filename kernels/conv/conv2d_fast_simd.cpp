@@ -48,8 +48,9 @@ inline void store_block(F (&acc)[kMr][NV], const float* bias, int64_t oc0, int64
 
 // One register block over a panel: K = icg x kh x kw taps in order; rows whose input row is
 // outside the image are skipped (the reference skips them too). Kernel row u of channel c is
-// panel row (c * kh + slot[u]).
-template <int NV>
+// panel row (c * kh + slot[u]) with kSlots, else (c * kh + u) (a template flag: the plain
+// layout keeps the compiler's strength-reduced row pointers, measurably faster on big panels).
+template <int NV, bool kSlots>
 inline void panel_block(const float* w, const float* panel, const int64_t* slot, int64_t icg, int64_t kh, int64_t kw,
                         int64_t phases, int64_t len, const int64_t* tap_off, const bool* row_ok, int64_t ox0,
                         F (&acc)[kMr][NV]) {
@@ -61,7 +62,7 @@ inline void panel_block(const float* w, const float* panel, const int64_t* slot,
         w += kw * kMr;
         continue;
       }
-      const float* row = panel + (c * kh + slot[u]) * phases * len + ox0;
+      const float* row = panel + (c * kh + (kSlots ? slot[u] : u)) * phases * len + ox0;
       for (int64_t v = 0; v < kw; ++v, w += kMr) {
         F xv[NV];
         for (int j = 0; j < NV; ++j) xv[j] = F::load_unaligned(row + tap_off[v] + j * kW);
@@ -180,7 +181,8 @@ inline void direct_block(const Conv2dFastArgs& a, const float* w, const float* p
                          int64_t plane, int64_t count) {
   const Conv2dShape& s = a.s;
   F acc[kMr][NV];
-  panel_block<NV>(w, panel, slot, s.ic / s.groups, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
+  if (slot) panel_block<NV, true>(w, panel, slot, s.ic / s.groups, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
+  else panel_block<NV, false>(w, panel, nullptr, s.ic / s.groups, s.kh, s.kw, s.stride_w, len, tap_off, row_ok, ox0, acc);
   store_block<NV>(acc, a.bias, oc0, valid, a.act, y + ox0, plane, count);
 }
 
@@ -193,8 +195,11 @@ void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end
   const float* x_img = a.x + n * s.ic * s.ih * s.iw;
   // One group, undilated rows: the kh input rows of an output row are consecutive, so input
   // row iy can live in panel slot iy mod kh and stay there for the next output rows that read
-  // it — each input row is de-interleaved once instead of once per kernel row.
-  const bool keep_rows = s.groups == 1 && s.dil_h == 1;
+  // it — each input row is de-interleaved once instead of once per kernel row. Only for
+  // panels up to 256 KB (bench_kernels: 3x3 s2 64 -> 64 at 128x160, a 150 KB panel, 11 %
+  // faster; 3x3 256 -> 256 at 128x160, 500 KB, 10 % slower: its kernel rows, read in slot
+  // order instead of in memory order, stream from L2 less well).
+  const bool keep_rows = s.groups == 1 && s.dil_h == 1 && icg * s.kh * s.stride_w * len * 4 <= (256 << 10);
   int64_t slot_row[16];  // the input row each slot holds (keep_rows)
   for (int64_t i = 0; i < s.kh; ++i) slot_row[i] = -1;
   for (int64_t oy = row_begin; oy < row_end; ++oy) {
@@ -225,9 +230,10 @@ void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end
           const int64_t left = (s.ow - ox0 + kW - 1) / kW;
           const int nv = left >= kDirectNv && !(kDirectNv == 3 && left == 4) ? kDirectNv : (left >= 2 ? 2 : 1);
           const int64_t count = std::min<int64_t>(nv * kW, s.ow - ox0);
-          if (nv == 3) direct_block<kDirectNv>(a, w, panel, slot, len, tap_off, row_ok, ox0, oc0, valid, y, plane, count);
-          else if (nv == 2) direct_block<2>(a, w, panel, slot, len, tap_off, row_ok, ox0, oc0, valid, y, plane, count);
-          else direct_block<1>(a, w, panel, slot, len, tap_off, row_ok, ox0, oc0, valid, y, plane, count);
+          const int64_t* slots = keep_rows ? slot : nullptr;
+          if (nv == 3) direct_block<kDirectNv>(a, w, panel, slots, len, tap_off, row_ok, ox0, oc0, valid, y, plane, count);
+          else if (nv == 2) direct_block<2>(a, w, panel, slots, len, tap_off, row_ok, ox0, oc0, valid, y, plane, count);
+          else direct_block<1>(a, w, panel, slots, len, tap_off, row_ok, ox0, oc0, valid, y, plane, count);
           ox0 += nv * kW;
         }
       }
