@@ -195,11 +195,12 @@ void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end
   const float* x_img = a.x + n * s.ic * s.ih * s.iw;
   // One group, undilated rows: the kh input rows of an output row are consecutive, so input
   // row iy can live in panel slot iy mod kh and stay there for the next output rows that read
-  // it — each input row is de-interleaved once instead of once per kernel row. Only for
-  // panels up to 256 KB (bench_kernels: 3x3 s2 64 -> 64 at 128x160, a 150 KB panel, 11 %
-  // faster; 3x3 256 -> 256 at 128x160, 500 KB, 10 % slower: its kernel rows, read in slot
-  // order instead of in memory order, stream from L2 less well).
-  const bool keep_rows = s.groups == 1 && s.dil_h == 1 && icg * s.kh * s.stride_w * len * 4 <= (256 << 10);
+  // it — each input row is de-interleaved once instead of once per kernel row. The slot
+  // lookup costs a little per kernel row of every register block, so only where the builds
+  // saved outweigh it (bench_kernels): up to 128 output channels (16 blocks) and a 256 KB
+  // panel — 3x3 s2 64 -> 64 at 128x160 (150 KB) 2.9 -> 2.3 ms; 128 -> 256 at 32x40 and the
+  // big 256-channel panels were 7-10 % slower with slots.
+  const bool keep_rows = s.groups == 1 && s.dil_h == 1 && ocg <= 128 && icg * s.kh * s.stride_w * len * 4 <= (256 << 10);
   int64_t slot_row[16];  // the input row each slot holds (keep_rows)
   for (int64_t i = 0; i < s.kh; ++i) slot_row[i] = -1;
   for (int64_t oy = row_begin; oy < row_end; ++oy) {
