@@ -234,10 +234,14 @@ class FusedDepthwisePointwiseKernel : public ScratchConvKernel {
 // Where Winograd wins over the direct kernel (bench_kernels): enough channels for its
 // products to dominate its transforms.
 bool winograd_wins(const Conv2dShape& s) { return winograd_applicable(s) && s.ic >= 32 && s.oc >= 32; }
-// Where F(4x4) beats F(2x2) (bench_kernels' layer shapes: from 256 input channels at 128x160
-// and 64x80 — 256 -> 256 and 256 -> 64 (19.8 vs 22.9 ms at 128x160); it loses with 64 input
-// channels at 128x160 and on planes of 32x40 and below, where its 6x6 transforms dominate).
-bool winograd_f4_wins(const Conv2dShape& s) { return s.ic >= 128 && s.oh * s.ow >= 64 * 80; }
+// Where F(4x4) beats F(2x2) (bench_kernels' layer shapes): 256 -> 256 at 128x160 and 64x80,
+// 256 -> 64 at 64x80 (6.7 vs 7.0 ms); not with 64 input channels, nor on planes of 32x40 and
+// below, where its 6x6 transforms dominate. 256 -> 64 at 128x160 measured 19.8 vs 22.9 ms in
+// one stretch of this shared VM and 23.7 vs 21.8 ms in another: F(2x2) stays there.
+bool winograd_f4_wins(const Conv2dShape& s) {
+  const int64_t plane = s.oh * s.ow;
+  return s.ic >= 128 && plane >= 64 * 80 && (s.oc >= 128 || plane <= 64 * 80);
+}
 
 // The one place the kernel for a layer is chosen (create_conv and conv_layers).
 ConvPath choose_path(const ConvParams& p, const TensorInfo* w, const KernelOptions& k) {
