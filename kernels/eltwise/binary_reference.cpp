@@ -41,20 +41,16 @@ void row_loop(int64_t n, const T* a, int64_t sa, const T* b, int64_t sb, T* o) {
 template <class T>
 void binary_reference(BinaryOp op, const NdShape& out, const T* a, const int64_t* as, const T* b,
                       const int64_t* bs, T* dst, int64_t row_begin, int64_t row_end) {
-  const int r = out.rank;
-  const int64_t inner = r ? out.d[r - 1] : 1;
-  const int64_t ia = r ? as[r - 1] : 0, ib = r ? bs[r - 1] : 0;
-  for (int64_t row = row_begin; row < row_end; ++row) {
-    int64_t oa, ob;
-    binary_row_offsets(out, as, bs, row, &oa, &ob);
-    T* o = dst + row * inner;
-    switch (op) {
-      case BinaryOp::kAdd: row_loop<T, BinaryOp::kAdd>(inner, a + oa, ia, b + ob, ib, o); break;
-      case BinaryOp::kSub: row_loop<T, BinaryOp::kSub>(inner, a + oa, ia, b + ob, ib, o); break;
-      case BinaryOp::kMul: row_loop<T, BinaryOp::kMul>(inner, a + oa, ia, b + ob, ib, o); break;
-      case BinaryOp::kDiv: row_loop<T, BinaryOp::kDiv>(inner, a + oa, ia, b + ob, ib, o); break;
-    }
-  }
+  for_each_binary_row(out, as, bs, row_begin, row_end,
+                      [&](int64_t row, int64_t n, int64_t oa, int64_t ia, int64_t ob, int64_t ib) {
+                        T* o = dst + row * n;
+                        switch (op) {
+                          case BinaryOp::kAdd: row_loop<T, BinaryOp::kAdd>(n, a + oa, ia, b + ob, ib, o); break;
+                          case BinaryOp::kSub: row_loop<T, BinaryOp::kSub>(n, a + oa, ia, b + ob, ib, o); break;
+                          case BinaryOp::kMul: row_loop<T, BinaryOp::kMul>(n, a + oa, ia, b + ob, ib, o); break;
+                          case BinaryOp::kDiv: row_loop<T, BinaryOp::kDiv>(n, a + oa, ia, b + ob, ib, o); break;
+                        }
+                      });
 }
 
 #define IRTRACK_BINARY_INSTANTIATE(T)                                                                        \

@@ -18,16 +18,24 @@ template <class T>
 void binary_reference(BinaryOp op, const NdShape& out, const T* a, const int64_t* a_strides, const T* b,
                       const int64_t* b_strides, T* dst, int64_t row_begin, int64_t row_end);
 
-// Offsets of row `row` of `out` (all dimensions but the last) into each operand.
-inline void binary_row_offsets(const NdShape& out, const int64_t* a_strides, const int64_t* b_strides, int64_t row,
-                               int64_t* oa, int64_t* ob) {
-  int64_t rem = row;
-  *oa = *ob = 0;
-  for (int j = out.rank - 2; j >= 0; --j) {
-    const int64_t k = rem % out.d[j];
-    rem /= out.d[j];
-    *oa += k * a_strides[j];
-    *ob += k * b_strides[j];
+// Calls fn(row, n, a_offset, a_stride, b_offset, b_stride) for rows [row_begin, row_end) of
+// `out` (all dimensions but the last): each row's n elements, where each operand's first
+// element is and how it steps. The walk every binary kernel shares.
+template <class Fn>
+void for_each_binary_row(const NdShape& out, const int64_t* a_strides, const int64_t* b_strides, int64_t row_begin,
+                         int64_t row_end, const Fn& fn) {
+  const int r = out.rank;
+  const int64_t n = r ? out.d[r - 1] : 1;
+  const int64_t ia = r ? a_strides[r - 1] : 0, ib = r ? b_strides[r - 1] : 0;
+  for (int64_t row = row_begin; row < row_end; ++row) {
+    int64_t rem = row, oa = 0, ob = 0;
+    for (int j = r - 2; j >= 0; --j) {
+      const int64_t k = rem % out.d[j];
+      rem /= out.d[j];
+      oa += k * a_strides[j];
+      ob += k * b_strides[j];
+    }
+    fn(row, n, oa, ia, ob, ib);
   }
 }
 
