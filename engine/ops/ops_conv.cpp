@@ -234,13 +234,17 @@ class FusedDepthwisePointwiseKernel : public ScratchConvKernel {
 // Where Winograd wins over the direct kernel (bench_kernels): enough channels for its
 // products to dominate its transforms.
 bool winograd_wins(const Conv2dShape& s) { return winograd_applicable(s) && s.ic >= 32 && s.oc >= 32; }
-// Where F(4x4) beats F(2x2) (bench_kernels' layer shapes): 256 -> 256 at 128x160 and 64x80,
-// 256 -> 64 at 64x80 (6.7 vs 7.0 ms); not with 64 input channels, nor on planes of 32x40 and
-// below, where its 6x6 transforms dominate. 256 -> 64 at 128x160 measured 19.8 vs 22.9 ms in
-// one stretch of this shared VM and 23.7 vs 21.8 ms in another: F(2x2) stays there.
-bool winograd_f4_wins(const Conv2dShape& s) {
-  const int64_t plane = s.oh * s.ow;
-  return s.ic >= 128 && plane >= 64 * 80 && (s.oc >= 128 || plane <= 64 * 80);
+// Where F(4x4) beats F(2x2). F4 needs 36 products per 16 outputs, F2 16 per 4, each over the
+// vector lanes its tile blocks fill (a tile row of 640/4/4 = 40 tiles fills 40 of 48
+// AVX-512 lanes for F4, its 80 F2 tiles all 80). Measured in bench_kernels (the layers of
+// bench/layer_shapes.csv, AVX-512, fastest of 5 runs): F4 wins at 128x160 (256 -> 64 15.2 vs
+// 19.3 ms, 64 -> 64 4.7 vs 5.4, 256 -> 256 55.9 vs 63.6) where its products are 0.68 of
+// F2's; loses at 64x80 (256 -> 256 21.7 vs 17.8 ms, 256 -> 64 5.5 vs 5.1) at 0.75; at
+// 32x40 (0.56) wins with 256 input channels (5.8 vs 6.1 ms) and loses with 64 (0.53 vs 0.49),
+// where its heavier transforms weigh more.
+bool winograd_f4_wins(const Conv2dShape& s, int lanes) {
+  const double f4 = 36.0 / 16.0 / winograd_lane_use(s, 4, lanes), f2 = 16.0 / 4.0 / winograd_lane_use(s, 2, lanes);
+  return s.ic >= 64 && f4 <= 0.7 * f2 && (s.ic >= 128 || s.oh * s.ow >= 64 * 80);
 }
 
 // The one place the kernel for a layer is chosen (create_conv and conv_layers).
@@ -249,8 +253,8 @@ ConvPath choose_path(const ConvParams& p, const TensorInfo* w, const KernelOptio
   // The fast paths need constant weights to pack (a weight computed at run time stays on the
   // reference path) and a shape they take.
   if (w->kind != TensorKind::kConstant || !w->data) return ConvPath::kReference;
-  if (k.winograd && winograd_fast_table(active_isa()) && winograd_wins(p.s))
-    return winograd_f4_wins(p.s) ? ConvPath::kWinogradF4 : ConvPath::kWinogradF2;
+  if (const WinogradTable* wt = winograd_fast_table(active_isa()); k.winograd && wt && winograd_wins(p.s))
+    return winograd_f4_wins(p.s, wt->lanes) ? ConvPath::kWinogradF4 : ConvPath::kWinogradF2;
   if (!conv2d_fast_table(active_isa()) || !conv2d_fast_supported(p.s)) return ConvPath::kReference;
   if (conv2d_is_pointwise(p.s)) return ConvPath::kPointwise;
   if (conv2d_is_depthwise(p.s)) return ConvPath::kDepthwise;

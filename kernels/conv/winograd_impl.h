@@ -60,6 +60,18 @@ inline void split_phases(const float* src, float* ph) {
   }
 }
 
+// Zeroes the entries of split_phases' output whose line column j is outside [lo, hi).
+template <int M, int kPhase>
+inline void zero_outside_phases(int64_t lo, int64_t hi, int64_t line, float* ph) {
+  for (int64_t j = 0; j < lo; ++j) ph[(j % M) * kPhase + j / M] = 0.0f;
+  for (int q = 0; q < M; ++q) {
+    // Phase q's entries l with l * M + q >= hi.
+    const int64_t first = hi <= q ? 0 : (hi - q + M - 1) / M;
+    float* out = ph + q * kPhase;
+    for (int64_t l = first; l * M + q < line; ++l) out[l] = 0.0f;
+  }
+}
+
 // Prefetches the columns [x0, x0 + cols) of the A input rows from iy0 that lie inside the image.
 constexpr int64_t kPrefetchAhead = 2;
 template <int A, int Cols>
@@ -97,37 +109,70 @@ inline void product_block(const float* u, const float* vk, int64_t ic, float* ou
 
 // Output tile rows [ty_begin, ty_end) of image n. Scratch: winograd_scratch_floats.
 //
+// The scratch layout of winograd_rows, shared with winograd_scratch_floats. Each point's
+// rows of V and M start one cache line after a multiple of the plain size: the transforms
+// store (and load) one vector per point, P of them a fixed stride apart, and with a stride of
+// a power of two times 4 KB they all fell into one L1 set (F(4x4): 36 lines in a 12-way set).
+struct ScratchLayout {
+  int64_t vstride, mstride, v_floats, m_floats, line_floats, phase_floats;
+  ScratchLayout(const Conv2dShape& s, int m, int tb, int mr) {
+    const int64_t a = m + 2, p = a * a, ocp = (s.oc + mr - 1) / mr * mr, phase = tb + 2;
+    vstride = s.ic * tb + 16;
+    mstride = ocp * tb + 16;
+    v_floats = p * vstride;
+    m_floats = p * mstride;
+    line_floats = phase * m;
+    phase_floats = a * m * phase;
+  }
+  int64_t total() const { return v_floats + m_floats + line_floats + phase_floats; }
+};
+
+// Vectors of tiles per block: 3 where the registers hold MR x 3 accumulators (AVX-512's 32),
+// else 2.
+constexpr int max_block_vectors(int lanes) { return lanes >= 16 ? 3 : 2; }
+
 // Loop order, for cache reuse: per block of TB tiles, (1) every channel's patches are split
 // into M phase rows (no per-element bounds checks) and transformed into V[xi][ic][TB];
 // (2) per Winograd point xi, all output-channel blocks are multiplied with that point's
 // V[xi] (a few KB, cache-resident) into M[xi][oc][TB]; (3) each output channel's tiles are
-// transformed back and scattered into the output rows.
+// transformed back and scattered into the output rows. A tile row's vectors of tiles are
+// shared out evenly over its blocks (80 tiles in 16 lanes: 3 + 2 vectors, not 2 + 2 + 1),
+// so few blocks run the narrow one-vector product.
 template <class Ops, int M>
 void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch) {
   using V = typename Ops::V;
-  constexpr int A = M + 2, P = A * A, W = Ops::kWidth, NV = 2, TB = NV * W, MR = Ops::kMr;
+  constexpr int A = M + 2, P = A * A, W = Ops::kWidth, NVMAX = max_block_vectors(Ops::kWidth), TB = NVMAX * W,
+                MR = Ops::kMr;
   constexpr int kPhase = TB + 2;      // floats per phase row (j / M <= 1 past the block)
   constexpr int kLine = kPhase * M;   // input columns split per row (>= TB * M + A read)
   const Conv2dShape& s = g.s;
-  const int64_t tw = (s.ow + M - 1) / M, nb = (s.oc + MR - 1) / MR, ocp = nb * MR;
-  const float* x_img = g.x + n * s.ic * s.ih * s.iw;
-  float* vbuf = scratch;                                       // [P][ic][TB]
-  float* mbuf = vbuf + static_cast<int64_t>(P) * s.ic * TB;    // [P][ocp][TB]
-  float* line = mbuf + static_cast<int64_t>(P) * ocp * TB;     // [kLine]
-  float* phase = line + kLine;                                 // [A][M][kPhase]
+  const int64_t tw = (s.ow + M - 1) / M, nb = (s.oc + MR - 1) / MR;
+  const int64_t plane = s.ih * s.iw;
+  const float* x_img = g.x + n * s.ic * plane;
+  const int64_t image_floats = s.ic * plane;
+  const ScratchLayout lay(s, M, TB, MR);
+  const int64_t vstride = lay.vstride, mstride = lay.mstride;
+  float* vbuf = scratch;                    // [P][vstride]: [ic][TB] per point
+  float* mbuf = vbuf + lay.v_floats;        // [P][mstride]: [ocp][TB] per point
+  float* line = mbuf + lay.m_floats;        // [kLine]
+  float* phase = line + lay.line_floats;    // [A][M][kPhase]
+  const int64_t vectors = (tw + W - 1) / W, blocks = (vectors + NVMAX - 1) / NVMAX;
   for (int64_t ty = ty_begin; ty < ty_end; ++ty) {
-    for (int64_t t0 = 0; t0 < tw; t0 += TB) {
-      const int64_t cnt = std::min<int64_t>(TB, tw - t0);
-      const int nv = cnt > W ? 2 : 1;
+    int64_t t0 = 0;
+    for (int64_t blk = 0; blk < blocks; ++blk) {
+      const int64_t block_vectors = vectors / blocks + (blk < vectors % blocks ? 1 : 0);
+      const int64_t cnt = std::min<int64_t>(block_vectors * W, tw - t0);
+      const int nv = static_cast<int>((cnt + W - 1) / W);
       const int64_t x0 = t0 * M - s.pad_left;  // input column of line[0]
-      // Every column the block splits lies inside the row.
-      const bool interior = x0 >= 0 && x0 + kLine <= s.iw;
+      // Columns of the line inside the row: [lo, hi).
+      const int64_t lo = std::clamp<int64_t>(-x0, 0, kLine), hi = std::clamp<int64_t>(s.iw - x0, lo, kLine);
+      const bool interior = lo == 0 && hi == kLine;
       // (1) Input transform of every channel.
       for (int64_t c = 0; c < s.ic; ++c) {
-        const float* xc = x_img + c * s.ih * s.iw;
+        const float* xc = x_img + c * plane;
         // The rows of a channel a few ahead: channels are a plane apart, too far for the
         // hardware prefetcher to follow.
-        if (c + kPrefetchAhead < s.ic) prefetch_rows<A, kLine>(xc + kPrefetchAhead * s.ih * s.iw, s, ty * M - s.pad_top, x0);
+        if (c + kPrefetchAhead < s.ic) prefetch_rows<A, kLine>(xc + kPrefetchAhead * plane, s, ty * M - s.pad_top, x0);
         for (int r = 0; r < A; ++r) {
           const int64_t iy = ty * M + r - s.pad_top;
           float* ph = phase + r * M * kPhase;
@@ -138,19 +183,22 @@ void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t t
           const float* row = xc + iy * s.iw;
           // Phase q holds columns q, q + M, q + 2M, ... of the line (tile l's column j is
           // phase j % M, index l + j / M); tiles past cnt read zeros or the next tiles —
-          // their results are never stored. Blocks wholly inside the row split it directly
-          // (branch-free strided copies the compiler vectorises); edge blocks go through a
-          // zero-padded copy of the line.
-          const float* src = line;
+          // their results are never stored. Lines inside the row split it directly
+          // (branch-free strided copies the compiler vectorises); edge lines too where the
+          // columns they read past the row stay inside this image's input (neighbouring
+          // rows: finite or not, they are then overwritten with the zero padding); else
+          // through a zero-padded copy of the line.
           if (interior) {
-            src = row + x0;
+            split_phases<M, kPhase>(row + x0, ph);
+          } else if (const int64_t off = (row - x_img) + x0; off >= 0 && off + kLine <= image_floats) {
+            split_phases<M, kPhase>(row + x0, ph);
+            zero_outside_phases<M, kPhase>(lo, hi, kLine, ph);
           } else {
-            const int64_t lo = std::clamp<int64_t>(-x0, 0, kLine), hi = std::clamp<int64_t>(s.iw - x0, lo, kLine);
             std::fill(line, line + lo, 0.0f);
             std::copy(row + (x0 + lo), row + (x0 + hi), line + lo);
             std::fill(line + hi, line + kLine, 0.0f);
+            split_phases<M, kPhase>(line, ph);
           }
-          split_phases<M, kPhase>(src, ph);
         }
         for (int v = 0; v < nv; ++v) {
           V d[P], t[P], out[P];
@@ -159,15 +207,21 @@ void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t t
               d[r * A + j] = Ops::load(phase + (r * M + j % M) * kPhase + j / M + v * W);
           for (int r = 0; r < A; ++r) transform_1d<Ops, M, A, A, false>(d + r * A, 1, t + r * A, 1);  // d B
           for (int col = 0; col < A; ++col) transform_1d<Ops, M, A, A, false>(t + col, A, out + col, A);  // B^T .
-          for (int k = 0; k < P; ++k) Ops::store(vbuf + (k * s.ic + c) * TB + v * W, out[k]);
+          for (int k = 0; k < P; ++k) Ops::store(vbuf + k * vstride + c * TB + v * W, out[k]);
         }
       }
       // (2) The P products over ic (in order), every output-channel block.
       for (int k = 0; k < P; ++k) {
-        const float* vk = vbuf + static_cast<int64_t>(k) * s.ic * TB;
+        const float* vk = vbuf + static_cast<int64_t>(k) * vstride;
         for (int64_t b = 0; b < nb; ++b) {
           const float* u = g.u + ((static_cast<int64_t>(k) * nb + b) * s.ic) * MR;
-          float* out = mbuf + (k * ocp + b * MR) * TB;
+          float* out = mbuf + k * mstride + b * MR * TB;
+          if constexpr (NVMAX >= 3) {
+            if (nv == 3) {
+              product_block<Ops, MR, 3, TB>(u, vk, s.ic, out, TB);
+              continue;
+            }
+          }
           if (nv == 2) product_block<Ops, MR, 2, TB>(u, vk, s.ic, out, TB);
           else product_block<Ops, MR, 1, TB>(u, vk, s.ic, out, TB);
         }
@@ -178,7 +232,7 @@ void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t t
         float* yo = g.y + (n * s.oc + oc) * s.oh * s.ow;
         for (int v = 0; v < nv; ++v) {
           V mv[P], t[M * A], yv[M * M];
-          for (int k = 0; k < P; ++k) mv[k] = Ops::load(mbuf + (k * ocp + oc) * TB + v * W);
+          for (int k = 0; k < P; ++k) mv[k] = Ops::load(mbuf + k * mstride + oc * TB + v * W);
           for (int col = 0; col < A; ++col) transform_1d<Ops, M, M, A, true>(mv + col, A, t + col, A);  // A^T .
           for (int r = 0; r < M; ++r) transform_1d<Ops, M, M, A, true>(t + r * A, 1, yv + r * M, 1);   // . A
           const int64_t first_tile = t0 + v * W;
@@ -201,6 +255,7 @@ void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t t
           }
         }
       }
+      t0 += block_vectors * W;
     }
   }
 }

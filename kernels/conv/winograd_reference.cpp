@@ -72,10 +72,13 @@ std::vector<float> winograd_pack_weights(const Conv2dShape& s, const float* w, i
   return u;
 }
 
+double winograd_lane_use(const Conv2dShape& s, int m, int lanes) {
+  const int64_t tiles = (s.ow + m - 1) / m, vectors = (tiles + lanes - 1) / lanes;
+  return static_cast<double>(tiles) / static_cast<double>(vectors * lanes);
+}
+
 int64_t winograd_scratch_floats(const Conv2dShape& s, int m, int lanes, int mr) {
-  // vbuf [P][ic][TB] + mbuf [P][oc padded to mr][TB] + line + phase rows (winograd_impl.h).
-  const int64_t a = m + 2, p = a * a, tb = 2 * lanes, ocp = (s.oc + mr - 1) / mr * mr;
-  return p * s.ic * tb + p * ocp * tb + (tb + 2) * m + a * m * (tb + 2);
+  return winograd_detail::ScratchLayout(s, m, winograd_detail::max_block_vectors(lanes) * lanes, mr).total();
 }
 
 }  // namespace irtrack
