@@ -237,14 +237,14 @@ bool winograd_wins(const Conv2dShape& s) { return winograd_applicable(s) && s.ic
 // Where F(4x4) beats F(2x2). F4 needs 36 products per 16 outputs, F2 16 per 4, each over the
 // vector lanes its tile blocks fill (a tile row of 640/4/4 = 40 tiles fills 40 of 48
 // AVX-512 lanes for F4, its 80 F2 tiles all 80). Measured in bench_kernels (the layers of
-// bench/layer_shapes.csv, AVX-512, fastest of 5 runs): F4 wins at 128x160 (256 -> 64 15.2 vs
-// 19.3 ms, 64 -> 64 4.7 vs 5.4, 256 -> 256 55.9 vs 63.6) where its products are 0.68 of
-// F2's; loses at 64x80 (256 -> 256 21.7 vs 17.8 ms, 256 -> 64 5.5 vs 5.1) at 0.75; at
-// 32x40 (0.56) wins with 256 input channels (5.8 vs 6.1 ms) and loses with 64 (0.53 vs 0.49),
-// where its heavier transforms weigh more.
+// bench/layer_shapes.csv, AVX-512, fastest of 5 runs, F4 vs F2): with 64 or more input
+// channels F4 wins at 128x160 (products 0.68 of F2's; 256 -> 64 15.2 vs 17.6 ms, 64 -> 64 4.3
+// vs 5.0), 64x80 (0.75; 256 -> 256 15.9 vs 17.5, 256 -> 64 4.8 vs 5.0, 64 -> 64 1.36 vs 1.42)
+// and 32x40 (0.56; 256 -> 256 4.7 vs 5.7, 64 -> 64 0.43 vs 0.48); at 16x20 (1.13) F2 does
+// (256 -> 64 0.58 vs 0.73 ms). With 32 channels the two are level and F2 is the more exact.
 bool winograd_f4_wins(const Conv2dShape& s, int lanes) {
   const double f4 = 36.0 / 16.0 / winograd_lane_use(s, 4, lanes), f2 = 16.0 / 4.0 / winograd_lane_use(s, 2, lanes);
-  return s.ic >= 64 && f4 <= 0.7 * f2 && (s.ic >= 128 || s.oh * s.ow >= 64 * 80);
+  return s.ic >= 64 && f4 <= 0.8 * f2;
 }
 
 // The one place the kernel for a layer is chosen (create_conv and conv_layers).

@@ -107,8 +107,6 @@ inline void product_block(const float* u, const float* vk, int64_t ic, float* ou
     for (int v = 0; v < NV; ++v) Ops::store(out + m * out_stride + v * W, acc[m][v]);
 }
 
-// Output tile rows [ty_begin, ty_end) of image n. Scratch: winograd_scratch_floats.
-//
 // The scratch layout of winograd_rows, shared with winograd_scratch_floats. Each point's
 // rows of V and M start one cache line after a multiple of the plain size: the transforms
 // store (and load) one vector per point, P of them a fixed stride apart, and with a stride of
@@ -137,11 +135,11 @@ constexpr int max_block_vectors(int lanes) { return lanes >= 16 ? 3 : 2; }
 // V[xi] (a few KB, cache-resident) into M[xi][oc][TB]; (3) each output channel's tiles are
 // transformed back and scattered into the output rows. A tile row's vectors of tiles are
 // shared out evenly over its blocks (80 tiles in 16 lanes: 3 + 2 vectors, not 2 + 2 + 1),
-// so few blocks run the narrow one-vector product.
-template <class Ops, int M>
-void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch) {
+// so few blocks run the narrow one-vector product. NVMAX: vectors per block at most.
+template <class Ops, int M, int NVMAX>
+void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch) {
   using V = typename Ops::V;
-  constexpr int A = M + 2, P = A * A, W = Ops::kWidth, NVMAX = max_block_vectors(Ops::kWidth), TB = NVMAX * W,
+  constexpr int A = M + 2, P = A * A, W = Ops::kWidth, TB = NVMAX * W,
                 MR = Ops::kMr;
   constexpr int kPhase = TB + 2;      // floats per phase row (j / M <= 1 past the block)
   constexpr int kLine = kPhase * M;   // input columns split per row (>= TB * M + A read)
@@ -222,8 +220,13 @@ void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t t
               continue;
             }
           }
-          if (nv == 2) product_block<Ops, MR, 2, TB>(u, vk, s.ic, out, TB);
-          else product_block<Ops, MR, 1, TB>(u, vk, s.ic, out, TB);
+          if constexpr (NVMAX >= 2) {
+            if (nv == 2) {
+              product_block<Ops, MR, 2, TB>(u, vk, s.ic, out, TB);
+              continue;
+            }
+          }
+          product_block<Ops, MR, 1, TB>(u, vk, s.ic, out, TB);
         }
       }
       // (3) Output transform, bias, activation, scatter of the valid pixels.
@@ -258,6 +261,19 @@ void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t t
       t0 += block_vectors * W;
     }
   }
+}
+
+// Output tile rows [ty_begin, ty_end) of image n. Blocks only as wide as a tile row needs:
+// narrow rows (16x20 planes: 10 F2 tiles) then split and transform no columns they never use.
+// The scratch is sized for the widest block (winograd_scratch_floats), which every
+// narrower layout fits in.
+template <class Ops, int M>
+void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch) {
+  constexpr int W = Ops::kWidth, NVMAX = max_block_vectors(W);
+  const int64_t vectors = (g.s.ow + M - 1) / M / W + ((g.s.ow + M - 1) / M % W != 0 ? 1 : 0);
+  if (vectors <= 1) return winograd_rows_nv<Ops, M, 1>(g, n, ty_begin, ty_end, scratch);
+  if (NVMAX == 2 || vectors == 2) return winograd_rows_nv<Ops, M, 2>(g, n, ty_begin, ty_end, scratch);
+  winograd_rows_nv<Ops, M, NVMAX>(g, n, ty_begin, ty_end, scratch);
 }
 
 }  // namespace winograd_detail
