@@ -231,20 +231,20 @@ class FusedDepthwisePointwiseKernel : public ScratchConvKernel {
   std::vector<float> packed_;
 };
 
-// Where Winograd wins over the direct kernel (bench_kernels): enough channels for its
-// products to dominate its transforms.
-bool winograd_wins(const Conv2dShape& s) { return winograd_applicable(s) && s.ic >= 32 && s.oc >= 32; }
-// Where F(4x4) beats F(2x2). F4 needs 36 products per 16 outputs, F2 16 per 4, each over the
-// vector lanes its tile blocks fill (a tile row of 640/4/4 = 40 tiles fills 40 of 48
-// AVX-512 lanes for F4, its 80 F2 tiles all 80). Measured in bench_kernels (the layers of
-// bench/layer_shapes.csv, AVX-512, fastest of 5 runs, F4 vs F2): with 64 or more input
-// channels F4 wins at 128x160 (products 0.68 of F2's; 256 -> 64 15.2 vs 17.6 ms, 64 -> 64 4.3
-// vs 5.0), 64x80 (0.75; 256 -> 256 15.9 vs 17.5, 256 -> 64 4.8 vs 5.0, 64 -> 64 1.36 vs 1.42)
-// and 32x40 (0.56; 256 -> 256 4.7 vs 5.7, 64 -> 64 0.43 vs 0.48); at 16x20 (1.13) F2 does
-// (256 -> 64 0.58 vs 0.73 ms). With 32 channels the two are level and F2 is the more exact.
+// Where Winograd wins over the direct kernel (bench_kernels, AVX-512, fastest of 3 runs, F4
+// vs direct): 16 or more channels in and out (16 -> 16 at 128x160 0.52 vs 0.59 ms, 16 -> 32 at
+// 64x80 0.22 vs 0.28, 32 -> 16 at 64x80 0.24 vs 0.27); not with 8 on either side (8 -> 16 at
+// 64x80 0.103 vs 0.089 ms, 16 -> 8 0.114 vs 0.081).
+bool winograd_wins(const Conv2dShape& s) { return winograd_applicable(s) && s.ic >= 16 && s.oc >= 16; }
+// Where F(4x4) beats F(2x2): F4 needs 36 products per 16 outputs, F2 16 per 4, each over the
+// share of lanes its tiles fill (winograd_lane_use: every tile row leaves one lane spare).
+// With tile rows running on from one into the next, F4 won on every layer of
+// bench/layer_shapes.csv (fastest of 3 runs: 256 -> 64 at 64x80 3.19 vs 4.67 ms, 64 -> 64 at
+// 32x40 0.29 vs 0.37, 32 -> 32 at 32x40 0.11 vs 0.13, 64 -> 64 at 16x20 0.100 vs 0.111),
+// where the products are 0.56-0.6 of F2's; F2 stays for planes up to 4 columns wide.
 bool winograd_f4_wins(const Conv2dShape& s, int lanes) {
   const double f4 = 36.0 / 16.0 / winograd_lane_use(s, 4, lanes), f2 = 16.0 / 4.0 / winograd_lane_use(s, 2, lanes);
-  return s.ic >= 64 && f4 <= 0.8 * f2;
+  return f4 <= 0.7 * f2;
 }
 
 // The one place the kernel for a layer is chosen (create_conv and conv_layers).

@@ -40,7 +40,8 @@ bool winograd_applicable(const Conv2dShape& s);
 // U[xi][oc block][ic][mr] = (G g G^T)[xi] per (oc, ic), computed in float64, stored float32.
 std::vector<float> winograd_pack_weights(const Conv2dShape& s, const float* w, int m, int mr);
 int64_t winograd_scratch_floats(const Conv2dShape& s, int m, int lanes, int mr);
-// The share of vector lanes (of `lanes`) that a tile row's tiles fill.
+// The share of the lanes winograd_rows computes that hold stored tiles (`lanes`: the ISA's
+// vector width, kept for block models that depend on it).
 double winograd_lane_use(const Conv2dShape& s, int m, int lanes);
 inline int64_t winograd_tile_rows(const Conv2dShape& s, int m) { return (s.oh + m - 1) / m; }
 

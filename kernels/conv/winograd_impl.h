@@ -50,33 +50,35 @@ inline void transform_1d(const typename Ops::V* in, int in_stride, typename Ops:
   }
 }
 
-// Splits kPhase * M consecutive floats into M phase rows: ph[q * kPhase + l] = src[l * M + q].
+// Splits count * M consecutive floats into M phase rows kPhase apart, from entry `at`:
+// ph[q * kPhase + at + l] = src[l * M + q] for l < count.
 template <int M, int kPhase>
-inline void split_phases(const float* src, float* ph) {
+inline void split_phases(const float* __restrict src, int64_t count, int64_t at, float* __restrict ph) {
   for (int q = 0; q < M; ++q) {
-    float* out = ph + q * kPhase;
+    float* out = ph + q * kPhase + at;
     const float* in = src + q;
-    for (int l = 0; l < kPhase; ++l) out[l] = in[l * M];
+    for (int64_t l = 0; l < count; ++l) out[l] = in[l * M];
   }
 }
 
-// Zeroes the entries of split_phases' output whose line column j is outside [lo, hi).
+// Zeroes the entries split_phases(src, count, at, ph) wrote whose column j (of count * M)
+// lies outside [lo, hi).
 template <int M, int kPhase>
-inline void zero_outside_phases(int64_t lo, int64_t hi, int64_t line, float* ph) {
-  for (int64_t j = 0; j < lo; ++j) ph[(j % M) * kPhase + j / M] = 0.0f;
+inline void zero_outside_phases(int64_t lo, int64_t hi, int64_t count, int64_t at, float* ph) {
+  for (int64_t j = 0; j < lo; ++j) ph[(j % M) * kPhase + at + j / M] = 0.0f;
   for (int q = 0; q < M; ++q) {
     // Phase q's entries l with l * M + q >= hi.
     const int64_t first = hi <= q ? 0 : (hi - q + M - 1) / M;
-    float* out = ph + q * kPhase;
-    for (int64_t l = first; l * M + q < line; ++l) out[l] = 0.0f;
+    float* out = ph + q * kPhase + at;
+    for (int64_t l = first; l < count; ++l) out[l] = 0.0f;
   }
 }
 
 // Prefetches the columns [x0, x0 + cols) of the A input rows from iy0 that lie inside the image.
 constexpr int64_t kPrefetchAhead = 2;
-template <int A, int Cols>
-inline void prefetch_rows(const float* plane, const Conv2dShape& s, int64_t iy0, int64_t x0) {
-  const int64_t lo = std::max<int64_t>(x0, 0), hi = std::min<int64_t>(x0 + Cols, s.iw);
+template <int A>
+inline void prefetch_rows(const float* plane, const Conv2dShape& s, int64_t iy0, int64_t x0, int64_t cols) {
+  const int64_t lo = std::max<int64_t>(x0, 0), hi = std::min<int64_t>(x0 + cols, s.iw);
   for (int r = 0; r < A; ++r) {
     const int64_t iy = iy0 + r;
     if (iy < 0 || iy >= s.ih || lo >= hi) continue;
@@ -129,20 +131,30 @@ struct ScratchLayout {
 // else 2.
 constexpr int max_block_vectors(int lanes) { return lanes >= 16 ? 3 : 2; }
 
-// Loop order, for cache reuse: per block of TB tiles, (1) every channel's patches are split
+// Consecutive lanes [lane, lane + n) of a block holding tiles [tx, tx + n) of tile row ty;
+// tx + n may reach the row's spare lane tx == tw (see winograd_rows_nv).
+struct TileRun {
+  int64_t ty, tx, lane, n;
+};
+
+// Loop order, for cache reuse: per block of TB lanes, (1) every channel's patches are split
 // into M phase rows (no per-element bounds checks) and transformed into V[xi][ic][TB];
 // (2) per Winograd point xi, all output-channel blocks are multiplied with that point's
 // V[xi] (a few KB, cache-resident) into M[xi][oc][TB]; (3) each output channel's tiles are
-// transformed back and scattered into the output rows. A tile row's vectors of tiles are
-// shared out evenly over its blocks (80 tiles in 16 lanes: 3 + 2 vectors, not 2 + 2 + 1),
-// so few blocks run the narrow one-vector product. NVMAX: vectors per block at most.
+// transformed back and scattered into the output rows.
+//
+// Lanes run over the tile rows of the range one after another, so a block is full even when
+// a tile row is not a multiple of the vector width (640/4/4 = 40 F4 tiles: 41 of every 48
+// AVX-512 lanes used per row instead of 40 of 48 per row): each row takes tw + 1 lanes, the
+// last (spare) one computing a tile that is never stored, because tile l's patch columns
+// j >= M are read from phase entry l + 1, which for the row's last tile must hold the next
+// columns of the same row, not the next row's first tile. The range's vectors are shared
+// out evenly over its blocks. NVMAX: vectors per block at most.
 template <class Ops, int M, int NVMAX>
 void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch) {
   using V = typename Ops::V;
-  constexpr int A = M + 2, P = A * A, W = Ops::kWidth, TB = NVMAX * W,
-                MR = Ops::kMr;
-  constexpr int kPhase = TB + 2;      // floats per phase row (j / M <= 1 past the block)
-  constexpr int kLine = kPhase * M;   // input columns split per row (>= TB * M + A read)
+  constexpr int A = M + 2, P = A * A, W = Ops::kWidth, TB = NVMAX * W, MR = Ops::kMr;
+  constexpr int kPhase = TB + 2;  // entries per phase row (a run's last lane reads one past it)
   const Conv2dShape& s = g.s;
   const int64_t tw = (s.ow + M - 1) / M, nb = (s.oc + MR - 1) / MR;
   const int64_t plane = s.ih * s.iw;
@@ -152,125 +164,150 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
   const int64_t vstride = lay.vstride, mstride = lay.mstride;
   float* vbuf = scratch;                    // [P][vstride]: [ic][TB] per point
   float* mbuf = vbuf + lay.v_floats;        // [P][mstride]: [ocp][TB] per point
-  float* line = mbuf + lay.m_floats;        // [kLine]
+  float* line = mbuf + lay.m_floats;        // [kPhase * M]: a zero-padded copy of a run's columns
   float* phase = line + lay.line_floats;    // [A][M][kPhase]
-  const int64_t vectors = (tw + W - 1) / W, blocks = (vectors + NVMAX - 1) / NVMAX;
-  for (int64_t ty = ty_begin; ty < ty_end; ++ty) {
-    int64_t t0 = 0;
-    for (int64_t blk = 0; blk < blocks; ++blk) {
-      const int64_t block_vectors = vectors / blocks + (blk < vectors % blocks ? 1 : 0);
-      const int64_t cnt = std::min<int64_t>(block_vectors * W, tw - t0);
-      const int nv = static_cast<int>((cnt + W - 1) / W);
-      const int64_t x0 = t0 * M - s.pad_left;  // input column of line[0]
-      // Columns of the line inside the row: [lo, hi).
-      const int64_t lo = std::clamp<int64_t>(-x0, 0, kLine), hi = std::clamp<int64_t>(s.iw - x0, lo, kLine);
-      const bool interior = lo == 0 && hi == kLine;
-      // (1) Input transform of every channel.
-      for (int64_t c = 0; c < s.ic; ++c) {
-        const float* xc = x_img + c * plane;
+  const int64_t row_lanes = tw + 1;
+  const int64_t lanes_total = (ty_end - ty_begin) * row_lanes - 1;  // the last row needs no spare
+  if (lanes_total <= 0) return;
+  const int64_t vectors = (lanes_total + W - 1) / W, blocks = (vectors + NVMAX - 1) / NVMAX;
+  TileRun runs[TB + 1];
+  int64_t s0 = 0;  // the block's first lane in the range's sequence
+  for (int64_t blk = 0; blk < blocks; ++blk) {
+    const int64_t block_vectors = vectors / blocks + (blk < vectors % blocks ? 1 : 0);
+    const int64_t cnt = std::min<int64_t>(block_vectors * W, lanes_total - s0);
+    const int nv = static_cast<int>((cnt + W - 1) / W);
+    int nruns = 0;
+    for (int64_t q = s0; q < s0 + cnt;) {
+      const int64_t ty = ty_begin + q / row_lanes, tx = q % row_lanes;
+      const int64_t len = std::min<int64_t>(row_lanes - tx, s0 + cnt - q);
+      runs[nruns++] = TileRun{ty, tx, q - s0, len};
+      q += len;
+    }
+    // (1) Input transform of every channel.
+    for (int64_t c = 0; c < s.ic; ++c) {
+      const float* xc = x_img + c * plane;
+      for (int ri = 0; ri < nruns; ++ri) {
+        const TileRun& run = runs[ri];
+        const int64_t count = run.n + 1;               // entries the run's lanes read
+        const int64_t x0 = run.tx * M - s.pad_left;     // input column of the run's entry 0
+        const int64_t cols = count * M;
         // The rows of a channel a few ahead: channels are a plane apart, too far for the
         // hardware prefetcher to follow.
-        if (c + kPrefetchAhead < s.ic) prefetch_rows<A, kLine>(xc + kPrefetchAhead * plane, s, ty * M - s.pad_top, x0);
+        if (c + kPrefetchAhead < s.ic)
+          prefetch_rows<A>(xc + kPrefetchAhead * plane, s, run.ty * M - s.pad_top, x0, cols);
+        // Columns of the run inside the row: [lo, hi).
+        const int64_t lo = std::clamp<int64_t>(-x0, 0, cols), hi = std::clamp<int64_t>(s.iw - x0, lo, cols);
         for (int r = 0; r < A; ++r) {
-          const int64_t iy = ty * M + r - s.pad_top;
+          const int64_t iy = run.ty * M + r - s.pad_top;
           float* ph = phase + r * M * kPhase;
           if (iy < 0 || iy >= s.ih) {
-            std::fill(ph, ph + M * kPhase, 0.0f);
+            for (int q = 0; q < M; ++q) std::fill(ph + q * kPhase + run.lane, ph + q * kPhase + run.lane + count, 0.0f);
             continue;
           }
           const float* row = xc + iy * s.iw;
-          // Phase q holds columns q, q + M, q + 2M, ... of the line (tile l's column j is
-          // phase j % M, index l + j / M); tiles past cnt read zeros or the next tiles —
-          // their results are never stored. Lines inside the row split it directly
-          // (branch-free strided copies the compiler vectorises); edge lines too where the
-          // columns they read past the row stay inside this image's input (neighbouring
-          // rows: finite or not, they are then overwritten with the zero padding); else
-          // through a zero-padded copy of the line.
-          if (interior) {
-            split_phases<M, kPhase>(row + x0, ph);
-          } else if (const int64_t off = (row - x_img) + x0; off >= 0 && off + kLine <= image_floats) {
-            split_phases<M, kPhase>(row + x0, ph);
-            zero_outside_phases<M, kPhase>(lo, hi, kLine, ph);
+          // Phase q holds columns q, q + M, q + 2M, ... of the run (tile l's column j is
+          // phase j % M, entry l + j / M); lanes past cnt read zeros or other tiles — their
+          // results are never stored. Runs inside the row split it directly (strided
+          // copies the compiler vectorises); edge runs too where the columns they read past
+          // the row stay inside this image's input (neighbouring rows: finite or not, they
+          // are then overwritten with the zero padding); else through a zero-padded copy.
+          if (lo == 0 && hi == cols) {
+            split_phases<M, kPhase>(row + x0, count, run.lane, ph);
+          } else if (const int64_t off = (row - x_img) + x0; off >= 0 && off + cols <= image_floats) {
+            split_phases<M, kPhase>(row + x0, count, run.lane, ph);
+            zero_outside_phases<M, kPhase>(lo, hi, count, run.lane, ph);
           } else {
             std::fill(line, line + lo, 0.0f);
             std::copy(row + (x0 + lo), row + (x0 + hi), line + lo);
-            std::fill(line + hi, line + kLine, 0.0f);
-            split_phases<M, kPhase>(line, ph);
-          }
-        }
-        for (int v = 0; v < nv; ++v) {
-          V d[P], t[P], out[P];
-          for (int r = 0; r < A; ++r)
-            for (int j = 0; j < A; ++j)
-              d[r * A + j] = Ops::load(phase + (r * M + j % M) * kPhase + j / M + v * W);
-          for (int r = 0; r < A; ++r) transform_1d<Ops, M, A, A, false>(d + r * A, 1, t + r * A, 1);  // d B
-          for (int col = 0; col < A; ++col) transform_1d<Ops, M, A, A, false>(t + col, A, out + col, A);  // B^T .
-          for (int k = 0; k < P; ++k) Ops::store(vbuf + k * vstride + c * TB + v * W, out[k]);
-        }
-      }
-      // (2) The P products over ic (in order), every output-channel block.
-      for (int k = 0; k < P; ++k) {
-        const float* vk = vbuf + static_cast<int64_t>(k) * vstride;
-        for (int64_t b = 0; b < nb; ++b) {
-          const float* u = g.u + ((static_cast<int64_t>(k) * nb + b) * s.ic) * MR;
-          float* out = mbuf + k * mstride + b * MR * TB;
-          if constexpr (NVMAX >= 3) {
-            if (nv == 3) {
-              product_block<Ops, MR, 3, TB>(u, vk, s.ic, out, TB);
-              continue;
-            }
-          }
-          if constexpr (NVMAX >= 2) {
-            if (nv == 2) {
-              product_block<Ops, MR, 2, TB>(u, vk, s.ic, out, TB);
-              continue;
-            }
-          }
-          product_block<Ops, MR, 1, TB>(u, vk, s.ic, out, TB);
-        }
-      }
-      // (3) Output transform, bias, activation, scatter of the valid pixels.
-      const int64_t rows_here = std::min<int64_t>(M, s.oh - ty * M);
-      for (int64_t oc = 0; oc < s.oc; ++oc) {
-        float* yo = g.y + (n * s.oc + oc) * s.oh * s.ow;
-        for (int v = 0; v < nv; ++v) {
-          V mv[P], t[M * A], yv[M * M];
-          for (int k = 0; k < P; ++k) mv[k] = Ops::load(mbuf + k * mstride + oc * TB + v * W);
-          for (int col = 0; col < A; ++col) transform_1d<Ops, M, M, A, true>(mv + col, A, t + col, A);  // A^T .
-          for (int r = 0; r < M; ++r) transform_1d<Ops, M, M, A, true>(t + r * A, 1, yv + r * M, 1);   // . A
-          const int64_t first_tile = t0 + v * W;
-          const int64_t tiles = std::min<int64_t>(W, t0 + cnt - first_tile);
-          alignas(64) float lanes[M][16];
-          for (int64_t i = 0; i < rows_here; ++i) {
-            for (int j = 0; j < M; ++j) {
-              V r = yv[i * M + j];
-              if (g.bias) r = Ops::add(r, Ops::set(g.bias[oc]));
-              Ops::store(lanes[j], Ops::act(g.act, r));
-            }
-            float* dst = yo + (ty * M + i) * s.ow + first_tile * M;
-            const int64_t pixels = std::min<int64_t>(tiles * M, s.ow - first_tile * M);
-            if (pixels == W * M) {  // full block: fixed trip counts, a vectorisable interleave
-              for (int l = 0; l < W; ++l)
-                for (int j = 0; j < M; ++j) dst[l * M + j] = lanes[j][l];
-            } else {
-              for (int64_t p = 0; p < pixels; ++p) dst[p] = lanes[p % M][p / M];
-            }
+            std::fill(line + hi, line + cols, 0.0f);
+            split_phases<M, kPhase>(line, count, run.lane, ph);
           }
         }
       }
-      t0 += block_vectors * W;
+      for (int v = 0; v < nv; ++v) {
+        V d[P], t[P], out[P];
+        for (int r = 0; r < A; ++r)
+          for (int j = 0; j < A; ++j)
+            d[r * A + j] = Ops::load(phase + (r * M + j % M) * kPhase + j / M + v * W);
+        for (int r = 0; r < A; ++r) transform_1d<Ops, M, A, A, false>(d + r * A, 1, t + r * A, 1);  // d B
+        for (int col = 0; col < A; ++col) transform_1d<Ops, M, A, A, false>(t + col, A, out + col, A);  // B^T .
+        for (int k = 0; k < P; ++k) Ops::store(vbuf + k * vstride + c * TB + v * W, out[k]);
+      }
     }
+    // (2) The P products over ic (in order), every output-channel block.
+    for (int k = 0; k < P; ++k) {
+      const float* vk = vbuf + static_cast<int64_t>(k) * vstride;
+      for (int64_t b = 0; b < nb; ++b) {
+        const float* u = g.u + ((static_cast<int64_t>(k) * nb + b) * s.ic) * MR;
+        float* out = mbuf + k * mstride + b * MR * TB;
+        if constexpr (NVMAX >= 3) {
+          if (nv == 3) {
+            product_block<Ops, MR, 3, TB>(u, vk, s.ic, out, TB);
+            continue;
+          }
+        }
+        if constexpr (NVMAX >= 2) {
+          if (nv == 2) {
+            product_block<Ops, MR, 2, TB>(u, vk, s.ic, out, TB);
+            continue;
+          }
+        }
+        product_block<Ops, MR, 1, TB>(u, vk, s.ic, out, TB);
+      }
+    }
+    // (3) Output transform, bias, activation, scatter of each run's stored tiles.
+    for (int64_t oc = 0; oc < s.oc; ++oc) {
+      float* yo = g.y + (n * s.oc + oc) * s.oh * s.ow;
+      for (int v = 0; v < nv; ++v) {
+        V mv[P], t[M * A], yv[M * M];
+        for (int k = 0; k < P; ++k) mv[k] = Ops::load(mbuf + k * mstride + oc * TB + v * W);
+        for (int col = 0; col < A; ++col) transform_1d<Ops, M, M, A, true>(mv + col, A, t + col, A);  // A^T .
+        for (int r = 0; r < M; ++r) transform_1d<Ops, M, M, A, true>(t + r * A, 1, yv + r * M, 1);   // . A
+        alignas(64) float lanes[M][M][16];  // [output row i][column j][lane]
+        for (int i = 0; i < M; ++i)
+          for (int j = 0; j < M; ++j) {
+            V r = yv[i * M + j];
+            if (g.bias) r = Ops::add(r, Ops::set(g.bias[oc]));
+            Ops::store(lanes[i][j], Ops::act(g.act, r));
+          }
+        const int64_t v_lo = static_cast<int64_t>(v) * W, v_hi = v_lo + W;
+        for (int ri = 0; ri < nruns; ++ri) {
+          const TileRun& run = runs[ri];
+          // This vector's lanes of the run's stored tiles (not the spare lane tx == tw).
+          const int64_t stored = std::min<int64_t>(run.n, tw - run.tx);
+          const int64_t a = std::max<int64_t>(run.lane, v_lo), b = std::min<int64_t>(run.lane + stored, v_hi);
+          if (a >= b) continue;
+          const int64_t first_tile = run.tx + (a - run.lane), l0 = a - v_lo, tiles = b - a;
+          const int64_t rows_here = std::min<int64_t>(M, s.oh - run.ty * M);
+          const int64_t pixels = std::min<int64_t>(tiles * M, s.ow - first_tile * M);
+          for (int64_t i = 0; i < rows_here; ++i) {
+            float* dst = yo + (run.ty * M + i) * s.ow + first_tile * M;
+            if (pixels == W * M) {  // a whole vector of tiles: fixed trip counts, a vectorisable interleave
+              for (int l = 0; l < W; ++l)
+                for (int j = 0; j < M; ++j) dst[l * M + j] = lanes[i][j][l];
+            } else {  // whole tiles, then the columns of a tile cut by the image's right edge
+              const int64_t whole = pixels / M;
+              for (int64_t l = 0; l < whole; ++l)
+                for (int j = 0; j < M; ++j) dst[l * M + j] = lanes[i][j][l0 + l];
+              for (int64_t p = whole * M; p < pixels; ++p) dst[p] = lanes[i][p - whole * M][l0 + whole];
+            }
+          }
+        }
+      }
+    }
+    s0 += block_vectors * W;
   }
 }
 
-// Output tile rows [ty_begin, ty_end) of image n. Blocks only as wide as a tile row needs:
-// narrow rows (16x20 planes: 10 F2 tiles) then split and transform no columns they never use.
-// The scratch is sized for the widest block (winograd_scratch_floats), which every
-// narrower layout fits in.
+// Output tile rows [ty_begin, ty_end) of image n. Blocks only as wide as the range needs (a
+// range of one or two vectors of lanes splits and transforms no columns it never uses). The
+// scratch is sized for the widest block (winograd_scratch_floats), which every narrower
+// layout fits in.
 template <class Ops, int M>
 void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch) {
   constexpr int W = Ops::kWidth, NVMAX = max_block_vectors(W);
-  const int64_t vectors = (g.s.ow + M - 1) / M / W + ((g.s.ow + M - 1) / M % W != 0 ? 1 : 0);
+  const int64_t lanes = (ty_end - ty_begin) * ((g.s.ow + M - 1) / M + 1) - 1;
+  const int64_t vectors = (lanes + W - 1) / W;
   if (vectors <= 1) return winograd_rows_nv<Ops, M, 1>(g, n, ty_begin, ty_end, scratch);
   if (NVMAX == 2 || vectors == 2) return winograd_rows_nv<Ops, M, 2>(g, n, ty_begin, ty_end, scratch);
   winograd_rows_nv<Ops, M, NVMAX>(g, n, ty_begin, ty_end, scratch);

@@ -72,9 +72,11 @@ std::vector<float> winograd_pack_weights(const Conv2dShape& s, const float* w, i
   return u;
 }
 
-double winograd_lane_use(const Conv2dShape& s, int m, int lanes) {
-  const int64_t tiles = (s.ow + m - 1) / m, vectors = (tiles + lanes - 1) / lanes;
-  return static_cast<double>(tiles) / static_cast<double>(vectors * lanes);
+double winograd_lane_use(const Conv2dShape& s, int m, int /*lanes*/) {
+  // winograd_rows runs lanes over consecutive tile rows, each taking its tiles plus one
+  // spare lane; the vector rounding of a whole range of rows is left out.
+  const int64_t tiles = (s.ow + m - 1) / m;
+  return static_cast<double>(tiles) / static_cast<double>(tiles + 1);
 }
 
 int64_t winograd_scratch_floats(const Conv2dShape& s, int m, int lanes, int mr) {

@@ -281,7 +281,8 @@ TEST(ConvLayers, ListsEveryConvWithItsShapeAndPath) {
   EXPECT_EQ(Activation::kNone, layers[2].act);
   const bool simd_conv = conv2d_fast_table(active_isa()) != nullptr;
   const bool simd_wino = winograd_fast_table(active_isa()) != nullptr;
-  EXPECT_EQ(simd_wino ? ConvPath::kWinogradF2 : (simd_conv ? ConvPath::kDirect : ConvPath::kReference), layers[0].path);
+  // 12 columns: 3 F4 tiles per row (a spare lane each), within winograd_f4_wins.
+  EXPECT_EQ(simd_wino ? ConvPath::kWinogradF4 : (simd_conv ? ConvPath::kDirect : ConvPath::kReference), layers[0].path);
   EXPECT_EQ(simd_conv ? ConvPath::kDepthwise : ConvPath::kReference, layers[1].path);
   EXPECT_EQ(simd_conv ? ConvPath::kPointwise : ConvPath::kReference, layers[2].path);
   fast.winograd = false;

@@ -3,7 +3,8 @@
 // convolution: max |winograd - direct| <= 1e-5 (F2) / 2e-4 (F4) times rms(direct output).
 // Shapes: odd and tiny planes (1x1 up to 17x33), rows wide enough for tile blocks wholly
 // inside the image (the branch-free input split) on every vector width, widths around the vector width, channel
-// counts that are not multiples of the register block, paddings 0, 1, 2, every activation.
+// counts that are not multiples of the register block, paddings 0, 1, 2, every activation;
+// tall planes whose tile rows share blocks (lanes run on from one tile row into the next).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -48,7 +49,9 @@ TEST(Winograd, SimdMatchesItsReferenceAndDirectConvolutionWithinTolerance) {
   struct Case { int64_t ic, oc, h, w, pad; };
   const Case cases[] = {{1, 1, 1, 1, 1}, {3, 5, 2, 3, 1}, {5, 9, 5, 8, 1}, {16, 17, 8, 17, 1},
                         {4, 7, 17, 33, 1}, {6, 4, 9, 15, 0}, {3, 8, 7, 16, 2}, {8, 16, 12, 32, 1},
-                        {8, 12, 6, 150, 1}, {5, 9, 4, 141, 0}};
+                        {8, 12, 6, 150, 1}, {5, 9, 4, 141, 0},
+                        // many tile rows in one range: lanes run across rows, blocks and vectors
+                        {6, 10, 40, 37, 1}, {3, 5, 33, 2, 1}};
   for (const Case& c : cases)
     for (int m : {2, 4})
       for (Activation act : {Activation::kNone, Activation::kSilu}) {
