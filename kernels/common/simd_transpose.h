@@ -57,4 +57,50 @@ inline void transpose_square(xsimd::batch<double, A>* r) {
   }
 }
 
+// Splits 16 * M consecutive floats (M = 2 or 4) into M phases of 16:
+// out[q * stride + i] = src[i * M + q]. Two-source permutes on AVX-512 (M loads, M log2 M
+// permutes, M stores — the compiler's per-phase loop reloads all M vectors for each phase);
+// has_deinterleave16<A> tells where it exists (only that branch is instantiated).
+template <class A>
+constexpr bool has_deinterleave16() {
+#if IRTRACK_X86_INTRINSICS
+  return std::is_same<A, xsimd::avx512bw>::value;
+#else
+  return false;
+#endif
+}
+
+template <class A, int M>
+inline void deinterleave16(const float* src, float* out, std::ptrdiff_t stride) {
+  static_assert(M == 2 || M == 4, "phases: 2 or 4");
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
+    if constexpr (M == 2) {
+      const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+      const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+      const __m512 a = _mm512_loadu_ps(src), b = _mm512_loadu_ps(src + 16);
+      _mm512_storeu_ps(out, _mm512_permutex2var_ps(a, even, b));
+      _mm512_storeu_ps(out + stride, _mm512_permutex2var_ps(a, odd, b));
+    } else {
+      // Pairs of vectors to [phase q | phase q + 1] halves, then halves of two pairs joined.
+      const __m512i p01 = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29);
+      const __m512i p23 = _mm512_setr_epi32(2, 6, 10, 14, 18, 22, 26, 30, 3, 7, 11, 15, 19, 23, 27, 31);
+      const __m512i lo = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23);
+      const __m512i hi = _mm512_setr_epi32(8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31);
+      const __m512 a = _mm512_loadu_ps(src), b = _mm512_loadu_ps(src + 16);
+      const __m512 c = _mm512_loadu_ps(src + 32), d = _mm512_loadu_ps(src + 48);
+      const __m512 ab01 = _mm512_permutex2var_ps(a, p01, b), ab23 = _mm512_permutex2var_ps(a, p23, b);
+      const __m512 cd01 = _mm512_permutex2var_ps(c, p01, d), cd23 = _mm512_permutex2var_ps(c, p23, d);
+      _mm512_storeu_ps(out, _mm512_permutex2var_ps(ab01, lo, cd01));
+      _mm512_storeu_ps(out + stride, _mm512_permutex2var_ps(ab01, hi, cd01));
+      _mm512_storeu_ps(out + 2 * stride, _mm512_permutex2var_ps(ab23, lo, cd23));
+      _mm512_storeu_ps(out + 3 * stride, _mm512_permutex2var_ps(ab23, hi, cd23));
+    }
+    return;
+  }
+#endif
+  for (int q = 0; q < M; ++q)
+    for (int i = 0; i < 16; ++i) out[q * stride + i] = src[i * M + q];
+}
+
 }  // namespace irtrack::simd

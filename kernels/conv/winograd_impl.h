@@ -51,13 +51,23 @@ inline void transform_1d(const typename Ops::V* in, int in_stride, typename Ops:
 }
 
 // Splits count * M consecutive floats into M phase rows kPhase apart, from entry `at`:
-// ph[q * kPhase + at + l] = src[l * M + q] for l < count.
-template <int M, int kPhase>
+// ph[q * kPhase + at + l] = src[l * M + q] for l < count; in groups of 16 entries through
+// Ops::split16 where the ISA has a shuffle for it (Ops::kSplit16) and there are 16.
+template <class Ops, int M, int kPhase>
 inline void split_phases(const float* __restrict src, int64_t count, int64_t at, float* __restrict ph) {
+  int64_t l = 0;
+  if constexpr (Ops::kSplit16) {
+    if (count >= 16) {
+      for (; l + 16 <= count; l += 16) Ops::template split16<M>(src + l * M, ph + at + l, kPhase);
+      // The rest as one last group that overlaps the one before (rewriting equal values).
+      if (l < count) Ops::template split16<M>(src + (count - 16) * M, ph + at + count - 16, kPhase);
+      return;
+    }
+  }
   for (int q = 0; q < M; ++q) {
     float* out = ph + q * kPhase + at;
     const float* in = src + q;
-    for (int64_t l = 0; l < count; ++l) out[l] = in[l * M];
+    for (int64_t k = l; k < count; ++k) out[k] = in[k * M];
   }
 }
 
@@ -212,15 +222,15 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
           // the row stay inside this image's input (neighbouring rows: finite or not, they
           // are then overwritten with the zero padding); else through a zero-padded copy.
           if (lo == 0 && hi == cols) {
-            split_phases<M, kPhase>(row + x0, count, run.lane, ph);
+            split_phases<Ops, M, kPhase>(row + x0, count, run.lane, ph);
           } else if (const int64_t off = (row - x_img) + x0; off >= 0 && off + cols <= image_floats) {
-            split_phases<M, kPhase>(row + x0, count, run.lane, ph);
+            split_phases<Ops, M, kPhase>(row + x0, count, run.lane, ph);
             zero_outside_phases<M, kPhase>(lo, hi, count, run.lane, ph);
           } else {
             std::fill(line, line + lo, 0.0f);
             std::copy(row + (x0 + lo), row + (x0 + hi), line + lo);
             std::fill(line + hi, line + cols, 0.0f);
-            split_phases<M, kPhase>(line, count, run.lane, ph);
+            split_phases<Ops, M, kPhase>(line, count, run.lane, ph);
           }
         }
       }

@@ -20,6 +20,9 @@ struct ScalarOps {
   static V fma(V a, V b, V c) { return std::fma(a, b, c); }
   static V add(V a, V b) { return a + b; }
   static V act(Activation a, V v) { return activate_ref(a, v); }
+  static constexpr bool kSplit16 = false;
+  template <int M>
+  static void split16(const float*, float*, int64_t) {}
 };
 
 // G of F(m x m, 3 x 3), float64.

@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "kernels/common/simd_convert.h"
+#include "kernels/common/simd_transpose.h"
 #include "kernels/conv/winograd_impl.h"
 #include "kernels/eltwise/activation_simd.h"
 
@@ -23,6 +24,11 @@ struct SimdOps {
   static V fma(const V& a, const V& b, const V& c) { return simd::fma_exact<Arch>(a, b, c); }
   static V add(const V& a, const V& b) { return a + b; }
   static V act(Activation a, const V& v) { return activate_simd<Arch>(a, v); }
+  static constexpr bool kSplit16 = simd::has_deinterleave16<Arch>();
+  template <int M>
+  static void split16(const float* src, float* out, int64_t stride) {
+    simd::deinterleave16<Arch, M>(src, out, stride);
+  }
 };
 
 }  // namespace
