@@ -242,8 +242,8 @@ bool winograd_wins(const Conv2dShape& s) { return winograd_applicable(s) && s.ic
 // bench/layer_shapes.csv (fastest of 3 runs: 256 -> 64 at 64x80 3.19 vs 4.67 ms, 64 -> 64 at
 // 32x40 0.29 vs 0.37, 32 -> 32 at 32x40 0.11 vs 0.13, 64 -> 64 at 16x20 0.100 vs 0.111),
 // where the products are 0.56-0.6 of F2's; F2 stays for planes up to 4 columns wide.
-bool winograd_f4_wins(const Conv2dShape& s, int lanes) {
-  const double f4 = 36.0 / 16.0 / winograd_lane_use(s, 4, lanes), f2 = 16.0 / 4.0 / winograd_lane_use(s, 2, lanes);
+bool winograd_f4_wins(const Conv2dShape& s) {
+  const double f4 = 36.0 / 16.0 / winograd_lane_use(s, 4), f2 = 16.0 / 4.0 / winograd_lane_use(s, 2);
   return f4 <= 0.7 * f2;
 }
 
@@ -253,8 +253,8 @@ ConvPath choose_path(const ConvParams& p, const TensorInfo* w, const KernelOptio
   // The fast paths need constant weights to pack (a weight computed at run time stays on the
   // reference path) and a shape they take.
   if (w->kind != TensorKind::kConstant || !w->data) return ConvPath::kReference;
-  if (const WinogradTable* wt = winograd_fast_table(active_isa()); k.winograd && wt && winograd_wins(p.s))
-    return winograd_f4_wins(p.s, wt->lanes) ? ConvPath::kWinogradF4 : ConvPath::kWinogradF2;
+  if (k.winograd && winograd_fast_table(active_isa()) && winograd_wins(p.s))
+    return winograd_f4_wins(p.s) ? ConvPath::kWinogradF4 : ConvPath::kWinogradF2;
   if (!conv2d_fast_table(active_isa()) || !conv2d_fast_supported(p.s)) return ConvPath::kReference;
   if (conv2d_is_pointwise(p.s)) return ConvPath::kPointwise;
   if (conv2d_is_depthwise(p.s)) return ConvPath::kDepthwise;

@@ -1,6 +1,7 @@
-// In-register transpose of a square tile of float64 batches (as many rows as lanes): lets a
-// kernel run independent rows in vector lanes. Pure data movement, so exact on every ISA.
-// Per-ISA shuffles where xsimd 8.1 has no cross-lane interleave; 2-lane ISAs use zip.
+// In-register reshuffles xsimd 8.1 has no cross-lane form for, per-ISA shuffles with portable
+// fallbacks; pure data movement, so exact on every ISA: the transpose of a square tile of
+// float64 batches (as many rows as lanes; lets a kernel run independent rows in vector lanes;
+// 2-lane ISAs use zip), and the split of interleaved float32 into 2 or 4 phases.
 #pragma once
 
 #include <cstddef>

@@ -2,9 +2,9 @@
 // any padding). The algorithm is written once (winograd_impl.h); the scalar reference table
 // and the per-ISA SIMD tables give the same bits. Against direct convolution the result
 // differs by rounding: tests/engine/test_winograd.cpp asserts max |diff| <= 1e-5 (F2) and
-// 2e-4 (F4) times rms(output). The engine uses F(4x4) only where bench_kernels measured it
-// faster (engine/ops/ops_conv.cpp: winograd_f4_wins) and F(2x2) — ~10x more accurate —
-// elsewhere.
+// 2e-4 (F4) times rms(output). The engine uses F(4x4) where bench_kernels measured it faster
+// (engine/ops/ops_conv.cpp: winograd_f4_wins — every layer of the bench models) and F(2x2),
+// ~10x more accurate, on planes of a few columns.
 #pragma once
 
 #include <cstdint>
@@ -40,9 +40,8 @@ bool winograd_applicable(const Conv2dShape& s);
 // U[xi][oc block][ic][mr] = (G g G^T)[xi] per (oc, ic), computed in float64, stored float32.
 std::vector<float> winograd_pack_weights(const Conv2dShape& s, const float* w, int m, int mr);
 int64_t winograd_scratch_floats(const Conv2dShape& s, int m, int lanes, int mr);
-// The share of the lanes winograd_rows computes that hold stored tiles (`lanes`: the ISA's
-// vector width, kept for block models that depend on it).
-double winograd_lane_use(const Conv2dShape& s, int m, int lanes);
+// The share of the lanes winograd_rows computes that hold stored tiles.
+double winograd_lane_use(const Conv2dShape& s, int m);
 inline int64_t winograd_tile_rows(const Conv2dShape& s, int m) { return (s.oh + m - 1) / m; }
 
 }  // namespace irtrack

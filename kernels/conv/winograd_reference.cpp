@@ -75,7 +75,7 @@ std::vector<float> winograd_pack_weights(const Conv2dShape& s, const float* w, i
   return u;
 }
 
-double winograd_lane_use(const Conv2dShape& s, int m, int /*lanes*/) {
+double winograd_lane_use(const Conv2dShape& s, int m) {
   // winograd_rows runs lanes over consecutive tile rows, each taking its tiles plus one
   // spare lane; the vector rounding of a whole range of rows is left out.
   const int64_t tiles = (s.ow + m - 1) / m;
