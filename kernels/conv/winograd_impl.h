@@ -141,6 +141,12 @@ struct ScratchLayout {
 // else 2.
 constexpr int max_block_vectors(int lanes) { return lanes >= 16 ? 3 : 2; }
 
+// Lanes a range of tile rows takes: each row its tiles plus a spare lane, except the last.
+template <int M>
+inline int64_t range_lanes(const Conv2dShape& s, int64_t ty_begin, int64_t ty_end) {
+  return (ty_end - ty_begin) * ((s.ow + M - 1) / M + 1) - 1;
+}
+
 // Consecutive lanes [lane, lane + n) of a block holding tiles [tx, tx + n) of tile row ty;
 // tx + n may reach the row's spare lane tx == tw (see winograd_rows_nv).
 struct TileRun {
@@ -177,7 +183,7 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
   float* line = mbuf + lay.m_floats;        // [kPhase * M]: a zero-padded copy of a run's columns
   float* phase = line + lay.line_floats;    // [A][M][kPhase]
   const int64_t row_lanes = tw + 1;
-  const int64_t lanes_total = (ty_end - ty_begin) * row_lanes - 1;  // the last row needs no spare
+  const int64_t lanes_total = range_lanes<M>(s, ty_begin, ty_end);
   if (lanes_total <= 0) return;
   const int64_t vectors = (lanes_total + W - 1) / W, blocks = (vectors + NVMAX - 1) / NVMAX;
   TileRun runs[TB + 1];
@@ -316,8 +322,7 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
 template <class Ops, int M>
 void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch) {
   constexpr int W = Ops::kWidth, NVMAX = max_block_vectors(W);
-  const int64_t lanes = (ty_end - ty_begin) * ((g.s.ow + M - 1) / M + 1) - 1;
-  const int64_t vectors = (lanes + W - 1) / W;
+  const int64_t vectors = (range_lanes<M>(g.s, ty_begin, ty_end) + W - 1) / W;
   if (vectors <= 1) return winograd_rows_nv<Ops, M, 1>(g, n, ty_begin, ty_end, scratch);
   if (NVMAX == 2 || vectors == 2) return winograd_rows_nv<Ops, M, 2>(g, n, ty_begin, ty_end, scratch);
   winograd_rows_nv<Ops, M, NVMAX>(g, n, ty_begin, ty_end, scratch);
