@@ -383,6 +383,94 @@ void depthwise_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const int64_t
   }
 }
 
+// Depthwise 3x3, stride 1, padding 1, undilated, output as wide as the input (every
+// depthwise layer of the models' heads): the taps come from the input rows themselves. The
+// panel path copies each input row per channel first, and at the models' widths those copies
+// and their bookkeeping cost more than the fmas. Vectors whose taps reach past either end of
+// the row (the first and the last) read a zero-extended copy of their kW + 2 columns. Same
+// taps in the same order, the same zeros and the same skipped rows as depthwise_row, so the
+// same bits.
+bool is_depthwise3x3_same(const Conv2dShape& s) {
+  return conv2d_is_depthwise(s) && s.kh == 3 && s.kw == 3 && s.stride_h == 1 && s.stride_w == 1 && s.dil_h == 1 &&
+         s.dil_w == 1 && s.pad_top == 1 && s.pad_left == 1 && s.oh == s.ih && s.ow == s.iw;
+}
+
+// The 9 taps of NV vectors: rows[u] is kernel row u's input row (null outside the image),
+// rows[u][off + v + j * kW + lane] tap (u, v) of lane `lane` of vector j.
+template <int NV>
+inline void depthwise3x3_sum(const float* const* rows, int64_t off, const float* w, F (&acc)[NV]) {
+  for (int j = 0; j < NV; ++j) acc[j] = F(0.0f);
+  for (int u = 0; u < 3; ++u) {
+    if (!rows[u]) continue;
+    const float* r = rows[u] + off;
+    for (int v = 0; v < 3; ++v) {
+      const F wv(w[u * 3 + v]);
+      for (int j = 0; j < NV; ++j) acc[j] = simd::fma_exact<Arch>(wv, F::load_unaligned(r + v + j * kW), acc[j]);
+    }
+  }
+}
+
+// Bias, activation and store of NV vectors of channel c from y (the last `count` pixels
+// of a partial vector through a stack buffer).
+template <int NV>
+inline void depthwise_store(const Conv2dFastArgs& a, int64_t c, F (&acc)[NV], float* y, int64_t count) {
+  for (int j = 0; j < NV; ++j) {
+    if (a.bias) acc[j] = acc[j] + F(a.bias[c]);
+    const F out = activate(a.act, acc[j]);
+    if (count >= (j + 1) * kW) {
+      out.store_unaligned(y + j * kW);
+    } else {
+      alignas(64) float tmp[kW];
+      out.store_aligned(tmp);
+      for (int64_t i = 0; i < count - j * kW; ++i) y[j * kW + i] = tmp[i];
+    }
+  }
+}
+
+// Output row oy of channel c (input plane x_chan) into y_row.
+void depthwise3x3_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const float* x_chan, float* y_row) {
+  const Conv2dShape& s = a.s;
+  const float* w = a.w + c * 9;
+  const int64_t ow = s.ow;
+  const float* rows[3];
+  for (int u = 0; u < 3; ++u) {
+    const int64_t iy = oy - 1 + u;
+    rows[u] = iy >= 0 && iy < s.ih ? x_chan + iy * s.iw : nullptr;
+  }
+  // A vector from ox0 whose taps reach past the row: columns ox0 - 1 .. ox0 + kW, zero outside.
+  const auto edge = [&](int64_t ox0) {
+    alignas(64) float ext[3][kW + 2];
+    const float* er[3];
+    for (int u = 0; u < 3; ++u) {
+      er[u] = rows[u] ? ext[u] : nullptr;
+      if (!rows[u]) continue;
+      for (int64_t i = 0; i < kW + 2; ++i) {
+        const int64_t col = ox0 - 1 + i;
+        ext[u][i] = col >= 0 && col < ow ? rows[u][col] : 0.0f;
+      }
+    }
+    F acc[1];
+    depthwise3x3_sum<1>(er, 0, w, acc);
+    depthwise_store<1>(a, c, acc, y_row + ox0, std::min<int64_t>(kW, ow - ox0));
+  };
+  edge(0);
+  // Inside: a vector from ox0 reads columns ox0 - 1 .. ox0 + kW. Four vectors at a time for
+  // four independent fma chains, then one at a time.
+  constexpr int kDwNv = 4;
+  int64_t ox0 = kW;
+  for (; ox0 + kDwNv * kW < ow; ox0 += kDwNv * kW) {
+    F acc[kDwNv];
+    depthwise3x3_sum<kDwNv>(rows, ox0 - 1, w, acc);
+    depthwise_store<kDwNv>(a, c, acc, y_row + ox0, kDwNv * kW);
+  }
+  for (; ox0 + kW < ow; ox0 += kW) {
+    F acc[1];
+    depthwise3x3_sum<1>(rows, ox0 - 1, w, acc);
+    depthwise_store<1>(a, c, acc, y_row + ox0, kW);
+  }
+  for (; ox0 < ow; ox0 += kW) edge(ox0);
+}
+
 // Offsets of the kw taps of a panel row (phase and index after stride de-interleaving).
 void depthwise_taps(const Conv2dFastArgs& a, int64_t* tap_off) {
   const Conv2dShape& s = a.s;
@@ -395,7 +483,14 @@ void depthwise_rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64
   const int64_t plane = s.oh * s.ow;
   int64_t tap_off[16];
   depthwise_taps(a, tap_off);
-  PanelRowCache cache(s, a.x + n * s.ic * s.ih * s.iw, a.panel_len, panel);
+  const float* x_img = a.x + n * s.ic * s.ih * s.iw;
+  if (is_depthwise3x3_same(s)) {
+    for (int64_t c = 0; c < s.oc; ++c)
+      for (int64_t oy = row_begin; oy < row_end; ++oy)
+        depthwise3x3_row(a, c, oy, x_img + c * s.ih * s.iw, a.y + (n * s.oc + c) * plane + oy * s.ow);
+    return;
+  }
+  PanelRowCache cache(s, x_img, a.panel_len, panel);
   for (int64_t c = 0; c < s.oc; ++c) {
     cache.start_channel(c);
     for (int64_t oy = row_begin; oy < row_end; ++oy)
@@ -419,6 +514,7 @@ void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw
   PanelRowCache cache(s, dw.x + n * s.ic * s.ih * s.iw, dw.panel_len, panel);
   float* y_img = pw.y + n * pw.s.oc * plane;
   const float* x_img = dw.x + n * s.ic * s.ih * s.iw;
+  const bool direct = is_depthwise3x3_same(s);
   for (int64_t r0 = row_begin; r0 < row_end; r0 += rows) {
     const int64_t r1 = std::min(r0 + rows, row_end);
     // Input rows the next block adds, fetched ahead one channel at a time: each block reads a
@@ -429,6 +525,11 @@ void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw
       if (r1 < row_end)
         for (int64_t iy = next_lo; iy < next_hi; ++iy)
           for (int64_t col = 0; col < s.iw; col += 16) __builtin_prefetch(x_img + (c * s.ih + iy) * s.iw + col);
+      if (direct) {
+        for (int64_t oy = r0; oy < r1; ++oy)
+          depthwise3x3_row(dw, c, oy, x_img + c * s.ih * s.iw, buf + c * block + (oy - r0) * s.ow);
+        continue;
+      }
       cache.start_channel(c);
       for (int64_t oy = r0; oy < r1; ++oy) depthwise_row(dw, c, oy, tap_off, &cache, buf + c * block + (oy - r0) * s.ow);
     }

@@ -102,6 +102,10 @@ std::vector<Case> policy(int lanes) {
   // Wider depthwise rows (4-vector blocks, single vectors and a partial one), no padding,
   // dilation 2, 5x5 with asymmetric pads.
   cases.push_back({5, 4, 6 * n + 5, 5, 3, 3, 1, 1, 1, 1, 1, 1, 5});
+  // 3x3 same depthwise rows whose last vector is whole and still reads past the row (the
+  // models' 160, 80, 40 and 20 wide planes), after single vectors and after a 4-vector block.
+  cases.push_back({4, 5, 5 * n, 4, 3, 3, 1, 1, 1, 1, 1, 1, 4});
+  cases.push_back({3, 6, 10 * n, 3, 3, 3, 1, 1, 1, 1, 1, 1, 3});
   cases.push_back({3, 5, 6 * n + 2, 3, 3, 3, 1, 0, 0, 0, 0, 1, 3});
   cases.push_back({3, 7, 6 * n + 9, 3, 3, 3, 1, 2, 2, 2, 2, 2, 3});
   cases.push_back({4, 5, 5 * n + 1, 4, 5, 5, 1, 2, 3, 2, 1, 1, 4});
