@@ -1,5 +1,6 @@
 // Batch operations xsimd 8.1 lacks or gets inexact: float32 <-> float64 halves, widening
-// integer loads, IEEE division, fused multiply-add on AVX-512. Per-ISA intrinsics chosen with `if constexpr` on the
+// integer loads, IEEE division, fused multiply-add on AVX-512, rounding to an integer and
+// scaling by a power of two. Per-ISA intrinsics chosen with `if constexpr` on the
 // architecture (only the branch of the compiled ISA is instantiated), with a portable
 // fallback for any other architecture.
 #pragma once
@@ -143,6 +144,37 @@ inline xsimd::batch<float, A> fma_exact(const xsimd::batch<float, A>& a, const x
 #endif
   {
     return xsimd::fma(a, b, c);
+  }
+}
+
+// The integer nearest to v, ties to even (as std::nearbyint in the default rounding mode):
+// one round instruction where the ISA has one (SSE4.1 and later, AArch64).
+template <class A>
+inline xsimd::batch<float, A> round_nearest(const xsimd::batch<float, A>& v) {
+#if IRTRACK_NEON64_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::neon64>::value) {
+    return vrndnq_f32(v);
+  } else
+#endif
+  {
+    return xsimd::nearbyint(v);
+  }
+}
+
+// y * 2^n for integral n in [-126, 127], rounded once: AVX-512's vscalefps in one
+// instruction, elsewhere a product with 2^n built from its exponent bits (2^n is a normal
+// float in that range, so both are the correctly rounded product).
+template <class A>
+inline xsimd::batch<float, A> times_pow2(const xsimd::batch<float, A>& y, const xsimd::batch<float, A>& n) {
+#if IRTRACK_X86_INTRINSICS && defined(__AVX512F__)
+  if constexpr (std::is_base_of<xsimd::avx512f, A>::value) {
+    return _mm512_scalef_ps(y, n);
+  } else
+#endif
+  {
+    using I = xsimd::batch<int32_t, A>;
+    const I bits = (xsimd::batch_cast<int32_t>(n) + I(127)) << 23;
+    return y * xsimd::bitwise_cast<xsimd::batch<float, A>>(bits);
   }
 }
 

@@ -2,9 +2,12 @@
 // give the same bits (DESIGN.md: "write exp/sigmoid once as a polynomial used by both").
 //
 // Cephes' expf scheme, every step an exactly specified IEEE operation: x clamped to
-// [-87.3, 88.3]; n = round-to-nearest(x * log2 e) by the 1.5 * 2^23 trick; r = x - n ln2 in two
-// fma steps (ln2 split hi/lo); e^r by a degree-7 minimax polynomial (Horner with fma); times
-// 2^n built from its exponent bits. Above 88.72 the result is +inf (as expf); NaN propagates.
+// [-87.3, 88.3]; n = x * log2 e rounded to the nearest integer, ties to even (one round
+// instruction; the 1.5 * 2^23 trick gives the same n but for the sign of a zero, which no
+// later step sees); r = x - n ln2 in two fma steps (ln2 split hi/lo); e^r by a degree-7
+// minimax polynomial (Horner with fma); times 2^n, one correctly rounded product (AVX-512's
+// vscalefps, elsewhere a multiply by 2^n built from its exponent bits). Above 88.72 the
+// result is +inf (as expf); NaN propagates.
 // Accuracy: within 2 ULP of the true value on the clamped range (tested against float64 exp).
 #pragma once
 
@@ -17,7 +20,6 @@ namespace irtrack {
 namespace exp_poly_detail {
 constexpr float kLo = -87.3f, kHi = 88.3f, kInfAbove = 88.72f;
 constexpr float kLog2e = 1.44269504088896341f;
-constexpr float kMagic = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer
 constexpr float kLn2Hi = 0.693359375f, kLn2Lo = -2.12194440e-4f;
 constexpr float kP0 = 1.9875691500e-4f, kP1 = 1.3981999507e-3f, kP2 = 8.3334519073e-3f, kP3 = 4.1665795894e-2f,
                 kP4 = 1.6666665459e-1f, kP5 = 5.0000001201e-1f;
@@ -26,7 +28,7 @@ constexpr float kP0 = 1.9875691500e-4f, kP1 = 1.3981999507e-3f, kP2 = 8.33345190
 inline float exp_poly(float x) {
   using namespace exp_poly_detail;
   const float xc = std::fmin(std::fmax(x, kLo), kHi);
-  const float n = (xc * kLog2e + kMagic) - kMagic;
+  const float n = std::nearbyint(xc * kLog2e);
   float r = std::fma(n, -kLn2Hi, xc);
   r = std::fma(n, -kLn2Lo, r);
   const float r2 = r * r;
@@ -58,9 +60,8 @@ template <class A>
 xsimd::batch<float, A> exp_poly(const xsimd::batch<float, A>& x) {
   using namespace exp_poly_detail;
   using F = xsimd::batch<float, A>;
-  using I = xsimd::batch<int32_t, A>;
   const F xc = xsimd::min(xsimd::max(x, F(kLo)), F(kHi));
-  const F n = (xc * F(kLog2e) + F(kMagic)) - F(kMagic);
+  const F n = simd::round_nearest<A>(xc * F(kLog2e));
   F r = simd::fma_exact<A>(n, F(-kLn2Hi), xc);
   r = simd::fma_exact<A>(n, F(-kLn2Lo), r);
   const F r2 = r * r;
@@ -71,8 +72,7 @@ xsimd::batch<float, A> exp_poly(const xsimd::batch<float, A>& x) {
   p = simd::fma_exact<A>(p, r, F(kP4));
   p = simd::fma_exact<A>(p, r, F(kP5));
   const F y = simd::fma_exact<A>(p, r2, r) + F(1.0f);
-  const I bits = (xsimd::batch_cast<int32_t>(n) + I(127)) << 23;
-  F out = y * xsimd::bitwise_cast<F>(bits);
+  F out = simd::times_pow2<A>(y, n);
   out = xsimd::select(x > F(kInfAbove), F(std::numeric_limits<float>::infinity()), out);
   return xsimd::select(xsimd::isnan(x), x, out);  // not x != x: xsimd compares NEQ ordered
 }

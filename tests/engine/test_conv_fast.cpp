@@ -6,7 +6,9 @@
 // split as threads split them.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -139,6 +141,55 @@ TEST(Conv2dFast, BitIdenticalToTheReferenceOnEveryIsa) {
         ++seed;
         if (HasFatalFailure()) return;
       }
+  }
+  EXPECT_GT(tested, 0) << "no SIMD ISA available";
+}
+
+// The activations' exp_poly on the values where its steps matter, SIMD against the reference
+// bit for bit: a 1x1 convolution from one channel with weight 1 and no bias gives act(x)
+// (fma(1, x, 0) = x). A dense sweep over and past the clamping range (results that are
+// subnormal, 0 or inf), values whose x * log2 e lies near a tie, and the special values.
+TEST(Conv2dFast, ActivationsOfSpecialValuesMatchTheReference) {
+  std::vector<float> x;
+  for (float v = -110.0f; v <= 110.0f; v += 0.00917f) x.push_back(v);
+  for (int k = -130; k <= 130; ++k) {  // x * log2 e = k + 1/2, and the floats around it
+    const float t = static_cast<float>((k + 0.5) / 1.4426950408889634);
+    x.insert(x.end(), {t, std::nextafter(t, 1e9f), std::nextafter(t, -1e9f), -t});
+  }
+  const float inf = std::numeric_limits<float>::infinity();
+  x.insert(x.end(), {0.0f, 1e-30f, -1e-30f, std::numeric_limits<float>::min(), std::numeric_limits<float>::denorm_min(),
+                     87.3f, 88.3f, 88.72f, 88.73f, -87.3f, -87.31f, -88.72f, -88.73f, inf, -inf,
+                     std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::max(),
+                     -std::numeric_limits<float>::max()});
+  Conv2dShape s;
+  s.n = 1; s.ic = 1; s.oc = 1; s.ih = s.oh = 1; s.iw = s.ow = static_cast<int64_t>(x.size());
+  s.kh = s.kw = 1; s.stride_h = s.stride_w = 1; s.dil_h = s.dil_w = 1; s.pad_top = s.pad_left = 0; s.groups = 1;
+  ASSERT_TRUE(conv2d_is_pointwise(s));
+  const float one = 1.0f;
+  int tested = 0;
+  for (Isa isa : available_isas()) {
+    const Conv2dFastTable* t = conv2d_fast_table(isa);
+    if (!t || isa == Isa::kScalar) continue;
+    ++tested;
+    const std::vector<float> packed = conv2d_pack_weights(s, &one, t->mr);
+    for (Activation act : {Activation::kSilu, Activation::kSigmoid}) {
+      std::vector<float> want(x.size()), got(x.size());
+      conv2d_reference(s, x.data(), &one, nullptr, act, want.data(), 0, 1);
+      Conv2dFastArgs a;
+      a.s = s; a.x = x.data(); a.w = packed.data(); a.act = act; a.y = got.data();
+      std::vector<float> scratch(static_cast<size_t>(conv2d_fast_scratch_floats(s, t->lanes)));
+      t->pointwise(a, 0, 0, s.ow, scratch.data());
+      for (size_t i = 0; i < x.size(); ++i) {
+        if (std::isnan(want[i])) {
+          ASSERT_TRUE(std::isnan(got[i])) << isa_name(isa) << " x = " << x[i];
+          continue;
+        }
+        uint32_t gw, ww;
+        std::memcpy(&gw, &got[i], 4);
+        std::memcpy(&ww, &want[i], 4);
+        ASSERT_EQ(gw, ww) << isa_name(isa) << " x = " << x[i] << ": " << got[i] << " vs " << want[i];
+      }
+    }
   }
   EXPECT_GT(tested, 0) << "no SIMD ISA available";
 }
