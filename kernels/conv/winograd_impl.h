@@ -7,7 +7,7 @@
 // Per output tile row and block of tiles: input patches d (a x a, a = m + 2, zero outside the
 // image) -> V = B^T d B; for each Winograd point xi: M[xi] = sum over ic (in order, fma) of
 // U[xi][oc][ic] V[xi][ic]; Y = A^T M A; + bias; activation. U = G g G^T is prepared at load.
-// Each transform entry is a sum over the non-zero coefficients in index order, each an fma.
+// The transforms are factored sums (input_transform_1d, output_transform_1d).
 #pragma once
 
 #include <algorithm>
@@ -18,35 +18,51 @@
 namespace irtrack {
 namespace winograd_detail {
 
-// B^T, A^T of F(2x2, 3x3) and F(4x4, 3x3) (Lavin & Gray), row-major.
-constexpr float kBT2[4][4] = {{1, 0, -1, 0}, {0, 1, 1, 0}, {0, -1, 1, 0}, {0, 1, 0, -1}};
-constexpr float kAT2[2][4] = {{1, 1, 1, 0}, {0, 1, -1, -1}};
-constexpr float kBT4[6][6] = {{4, 0, -5, 0, 1, 0},  {0, -4, -4, 1, 1, 0}, {0, 4, -4, -1, 1, 0},
-                              {0, -2, -1, 2, 1, 0}, {0, 2, -1, -2, 1, 0}, {0, 4, 0, -5, 0, 1}};
-constexpr float kAT4[4][6] = {{1, 1, 1, 1, 1, 0}, {0, 1, -1, 2, -2, 0}, {0, 1, 1, 4, 4, 0}, {0, 1, -1, 8, -8, 1}};
-
-template <int M>
-constexpr float bt(int i, int j) {
-  if constexpr (M == 2) return kBT2[i][j];
-  else return kBT4[i][j];
-}
-template <int M>
-constexpr float at(int i, int j) {
-  if constexpr (M == 2) return kAT2[i][j];
-  else return kAT4[i][j];
-}
-
-// out[i] = sum_j coef(i, j) * in[j * stride] over non-zero coefficients, in j order.
-template <class Ops, int M, int Rows, int Cols, bool kOutput>
-inline void transform_1d(const typename Ops::V* in, int in_stride, typename Ops::V* out, int out_stride) {
+// The 1-D transforms of F(2x2, 3x3) and F(4x4, 3x3) (Lavin & Gray), factored so shared
+// partial sums are formed once (the F(4x4) input transform takes 13 operations instead of the
+// 22 of its matrix's non-zero entries, the output transform 10 instead of 18). Products by
+// 2, 4, 5, 8 are fmas; x2 of a difference is an addition (exact).
+//   B^T (F4): 4 0 -5 0 1 0 / 0 -4 -4 1 1 0 / 0 4 -4 -1 1 0 / 0 -2 -1 2 1 0 / 0 2 -1 -2 1 0 / 0 4 0 -5 0 1
+//   A^T (F4): 1 1 1 1 1 0 / 0 1 -1 2 -2 0 / 0 1 1 4 4 0 / 0 1 -1 8 -8 1
+//   B^T (F2): 1 0 -1 0 / 0 1 1 0 / 0 -1 1 0 / 0 1 0 -1;  A^T (F2): 1 1 1 0 / 0 1 -1 -1
+// out[i * os] = (B^T in)[i] for in[j * is], j < m + 2.
+template <class Ops, int M>
+inline void input_transform_1d(const typename Ops::V* in, int is, typename Ops::V* out, int os) {
   using V = typename Ops::V;
-  for (int i = 0; i < Rows; ++i) {
-    V acc = Ops::set(0.0f);
-    for (int j = 0; j < Cols; ++j) {
-      const float c = kOutput ? at<M>(i, j) : bt<M>(i, j);
-      if (c != 0.0f) acc = Ops::fma(Ops::set(c), in[j * in_stride], acc);
-    }
-    out[i * out_stride] = acc;
+  const V d0 = in[0], d1 = in[is], d2 = in[2 * is], d3 = in[3 * is];
+  if constexpr (M == 2) {
+    out[0] = Ops::sub(d0, d2);
+    out[os] = Ops::add(d1, d2);
+    out[2 * os] = Ops::sub(d2, d1);
+    out[3 * os] = Ops::sub(d1, d3);
+  } else {
+    const V d4 = in[4 * is], d5 = in[5 * is];
+    const V t1 = Ops::fma(Ops::set(-4.0f), d2, d4), t2 = Ops::fma(Ops::set(-4.0f), d1, d3);  // d4 - 4 d2, d3 - 4 d1
+    const V t3 = Ops::sub(d4, d2), h = Ops::sub(d3, d1), t4 = Ops::add(h, h);              // d4 - d2, 2 (d3 - d1)
+    out[0] = Ops::fma(Ops::set(4.0f), d0, Ops::fma(Ops::set(-5.0f), d2, d4));
+    out[os] = Ops::add(t1, t2);
+    out[2 * os] = Ops::sub(t1, t2);
+    out[3 * os] = Ops::add(t3, t4);
+    out[4 * os] = Ops::sub(t3, t4);
+    out[5 * os] = Ops::fma(Ops::set(4.0f), d1, Ops::fma(Ops::set(-5.0f), d3, d5));
+  }
+}
+
+// out[i * os] = (A^T in)[i] for in[j * is], j < m + 2, i < m.
+template <class Ops, int M>
+inline void output_transform_1d(const typename Ops::V* in, int is, typename Ops::V* out, int os) {
+  using V = typename Ops::V;
+  const V m0 = in[0], m1 = in[is], m2 = in[2 * is], m3 = in[3 * is];
+  if constexpr (M == 2) {
+    out[0] = Ops::add(Ops::add(m0, m1), m2);
+    out[os] = Ops::sub(Ops::sub(m1, m2), m3);
+  } else {
+    const V m4 = in[4 * is], m5 = in[5 * is];
+    const V s12 = Ops::add(m1, m2), d12 = Ops::sub(m1, m2), s34 = Ops::add(m3, m4), d34 = Ops::sub(m3, m4);
+    out[0] = Ops::add(Ops::add(m0, s12), s34);
+    out[os] = Ops::fma(Ops::set(2.0f), d34, d12);
+    out[2 * os] = Ops::fma(Ops::set(4.0f), s34, s12);
+    out[3 * os] = Ops::add(Ops::fma(Ops::set(8.0f), d34, d12), m5);
   }
 }
 
@@ -245,8 +261,8 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
         for (int r = 0; r < A; ++r)
           for (int j = 0; j < A; ++j)
             d[r * A + j] = Ops::load(phase + (r * M + j % M) * kPhase + j / M + v * W);
-        for (int r = 0; r < A; ++r) transform_1d<Ops, M, A, A, false>(d + r * A, 1, t + r * A, 1);  // d B
-        for (int col = 0; col < A; ++col) transform_1d<Ops, M, A, A, false>(t + col, A, out + col, A);  // B^T .
+        for (int r = 0; r < A; ++r) input_transform_1d<Ops, M>(d + r * A, 1, t + r * A, 1);  // d B
+        for (int col = 0; col < A; ++col) input_transform_1d<Ops, M>(t + col, A, out + col, A);  // B^T .
         for (int k = 0; k < P; ++k) Ops::store(vbuf + k * vstride + c * TB + v * W, out[k]);
       }
     }
@@ -277,8 +293,8 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
       for (int v = 0; v < nv; ++v) {
         V mv[P], t[M * A], yv[M * M];
         for (int k = 0; k < P; ++k) mv[k] = Ops::load(mbuf + k * mstride + oc * TB + v * W);
-        for (int col = 0; col < A; ++col) transform_1d<Ops, M, M, A, true>(mv + col, A, t + col, A);  // A^T .
-        for (int r = 0; r < M; ++r) transform_1d<Ops, M, M, A, true>(t + r * A, 1, yv + r * M, 1);   // . A
+        for (int col = 0; col < A; ++col) output_transform_1d<Ops, M>(mv + col, A, t + col, A);  // A^T .
+        for (int r = 0; r < M; ++r) output_transform_1d<Ops, M>(t + r * A, 1, yv + r * M, 1);   // . A
         alignas(64) float lanes[M][M][16];  // [output row i][column j][lane]
         for (int i = 0; i < M; ++i)
           for (int j = 0; j < M; ++j) {

@@ -19,6 +19,7 @@ struct ScalarOps {
   static void store(float* p, V v) { *p = v; }
   static V fma(V a, V b, V c) { return std::fma(a, b, c); }
   static V add(V a, V b) { return a + b; }
+  static V sub(V a, V b) { return a - b; }
   static V act(Activation a, V v) { return activate_ref(a, v); }
   static constexpr bool kSplit16 = false;
   template <int M>
