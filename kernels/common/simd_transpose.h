@@ -1,7 +1,8 @@
 // In-register reshuffles xsimd 8.1 has no cross-lane form for, per-ISA shuffles with portable
 // fallbacks; pure data movement, so exact on every ISA: the transpose of a square tile of
 // float64 batches (as many rows as lanes; lets a kernel run independent rows in vector lanes;
-// 2-lane ISAs use zip), and the split of interleaved float32 into 2 or 4 phases.
+// 2-lane ISAs use zip), the split of interleaved float32 into 2 or 4 phases, and lane shifts
+// by one with a zero shifted in.
 #pragma once
 
 #include <cstddef>
@@ -102,6 +103,56 @@ inline void deinterleave16(const float* src, float* out, std::ptrdiff_t stride) 
 #endif
   for (int q = 0; q < M; ++q)
     for (int i = 0; i < 16; ++i) out[q * stride + i] = src[i * M + q];
+}
+
+// Lanes moved up by one, lane 0 zero: out[i] = v[i - 1] (a row's vector from column 0 gives
+// its columns -1 .. n - 2 with the zero padding of column -1).
+template <class A>
+inline xsimd::batch<float, A> shift_up_zero(const xsimd::batch<float, A>& v) {
+  using F = xsimd::batch<float, A>;
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
+    return _mm512_castsi512_ps(_mm512_alignr_epi32(_mm512_castps_si512(v), _mm512_setzero_si512(), 15));
+  } else if constexpr (std::is_base_of<xsimd::avx2, A>::value) {
+    const __m256 p = _mm256_permutevar8x32_ps(v, _mm256_setr_epi32(0, 0, 1, 2, 3, 4, 5, 6));
+    return _mm256_blend_ps(p, _mm256_setzero_ps(), 0x01);
+  } else
+#endif
+#if IRTRACK_NEON64_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::neon64>::value) {
+    return vextq_f32(vdupq_n_f32(0.0f), v, 3);
+  } else
+#endif
+  {
+    alignas(64) float t[2 * F::size] = {};
+    v.store_unaligned(t + 1);
+    return F::load_unaligned(t);
+  }
+}
+
+// Lanes moved down by one, the last lane zero: out[i] = v[i + 1] (the last vector of a row
+// gives its columns 1 .. n with the zero padding past the row).
+template <class A>
+inline xsimd::batch<float, A> shift_down_zero(const xsimd::batch<float, A>& v) {
+  using F = xsimd::batch<float, A>;
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
+    return _mm512_castsi512_ps(_mm512_alignr_epi32(_mm512_setzero_si512(), _mm512_castps_si512(v), 1));
+  } else if constexpr (std::is_base_of<xsimd::avx2, A>::value) {
+    const __m256 p = _mm256_permutevar8x32_ps(v, _mm256_setr_epi32(1, 2, 3, 4, 5, 6, 7, 7));
+    return _mm256_blend_ps(p, _mm256_setzero_ps(), 0x80);
+  } else
+#endif
+#if IRTRACK_NEON64_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::neon64>::value) {
+    return vextq_f32(v, vdupq_n_f32(0.0f), 1);
+  } else
+#endif
+  {
+    alignas(64) float t[2 * F::size] = {};
+    v.store_unaligned(t);
+    return F::load_unaligned(t + 1);
+  }
 }
 
 }  // namespace irtrack::simd

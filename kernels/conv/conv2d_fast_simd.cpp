@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "kernels/common/simd_convert.h"
+#include "kernels/common/simd_transpose.h"
 #include "kernels/conv/conv2d_fast.h"
 #include "kernels/eltwise/activation_simd.h"
 
@@ -395,18 +396,17 @@ bool is_depthwise3x3_same(const Conv2dShape& s) {
          s.dil_w == 1 && s.pad_top == 1 && s.pad_left == 1 && s.oh == s.ih && s.ow == s.iw;
 }
 
-// The 9 taps of NV vectors: rows[u] is kernel row u's input row (null outside the image),
-// rows[u][off + v + j * kW + lane] tap (u, v) of lane `lane` of vector j.
-template <int NV>
-inline void depthwise3x3_sum(const float* const* rows, int64_t off, const float* w, F (&acc)[NV]) {
+// The 9 taps of NV vectors: rows[u] is kernel row u's input row (null outside the image, its
+// taps skipped, unless kAllRows says none is), rows[u][off + v + j * kW + lane] tap (u, v) of
+// lane `lane` of vector j; wv the 9 weights, broadcast once per output row.
+template <int NV, bool kAllRows>
+inline void depthwise3x3_sum(const float* const* rows, int64_t off, const F* wv, F (&acc)[NV]) {
   for (int j = 0; j < NV; ++j) acc[j] = F(0.0f);
   for (int u = 0; u < 3; ++u) {
-    if (!rows[u]) continue;
+    if (!kAllRows && !rows[u]) continue;
     const float* r = rows[u] + off;
-    for (int v = 0; v < 3; ++v) {
-      const F wv(w[u * 3 + v]);
-      for (int j = 0; j < NV; ++j) acc[j] = simd::fma_exact<Arch>(wv, F::load_unaligned(r + v + j * kW), acc[j]);
-    }
+    for (int v = 0; v < 3; ++v)
+      for (int j = 0; j < NV; ++j) acc[j] = simd::fma_exact<Arch>(wv[u * 3 + v], F::load_unaligned(r + v + j * kW), acc[j]);
   }
 }
 
@@ -427,48 +427,101 @@ inline void depthwise_store(const Conv2dFastArgs& a, int64_t c, F (&acc)[NV], fl
   }
 }
 
-// Output row oy of channel c (input plane x_chan) into y_row.
-void depthwise3x3_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const float* x_chan, float* y_row) {
-  const Conv2dShape& s = a.s;
-  const float* w = a.w + c * 9;
-  const int64_t ow = s.ow;
-  const float* rows[3];
-  for (int u = 0; u < 3; ++u) {
-    const int64_t iy = oy - 1 + u;
-    rows[u] = iy >= 0 && iy < s.ih ? x_chan + iy * s.iw : nullptr;
+// ext[i] = column ox0 - 1 + i of an input row of width w, for i < kW + 2, 0 outside [0, w).
+// The two edges of the models' rows (a first vector from column 0, a whole last vector) take
+// one vector copy each; per-element bounds checks here cost more than the vector's fmas.
+inline void depthwise3x3_edge_columns(const float* row, int64_t ox0, int64_t w, float* ext) {
+  if (ox0 == 0 && w > kW) {
+    ext[0] = 0.0f;
+    F::load_unaligned(row).store_unaligned(ext + 1);
+    ext[kW + 1] = row[kW];
+    return;
   }
-  // A vector from ox0 whose taps reach past the row: columns ox0 - 1 .. ox0 + kW, zero outside.
+  if (ox0 > 0 && ox0 + kW == w) {
+    F::load_unaligned(row + ox0 - 1).store_unaligned(ext);
+    ext[kW] = row[w - 1];
+    ext[kW + 1] = 0.0f;
+    return;
+  }
+  for (int i = 0; i < kW + 2; ++i) ext[i] = 0.0f;
+  const int64_t lo = std::max<int64_t>(0, ox0 - 1), hi = std::min<int64_t>(w, ox0 + kW + 1);
+  std::memcpy(ext + (lo - (ox0 - 1)), row + lo, static_cast<size_t>(hi - lo) * sizeof(float));
+}
+
+// The vectors of one output row of channel c from its three input rows (see depthwise3x3_sum).
+template <bool kAllRows>
+inline void depthwise3x3_row_taps(const Conv2dFastArgs& a, int64_t c, const float* const* rows, const F* wv,
+                                  float* y_row) {
+  const int64_t ow = a.s.ow;
+  // The first vector (from column 0) and a whole last vector, where the row has more than one
+  // vector: the column past the row's end comes from a lane shift of the loaded vector.
+  const auto first_vector = [&]() {
+    F acc[1] = {F(0.0f)};
+    for (int u = 0; u < 3; ++u) {
+      if (!kAllRows && !rows[u]) continue;
+      const F mid = F::load_unaligned(rows[u]);
+      acc[0] = simd::fma_exact<Arch>(wv[u * 3], simd::shift_up_zero<Arch>(mid), acc[0]);
+      acc[0] = simd::fma_exact<Arch>(wv[u * 3 + 1], mid, acc[0]);
+      acc[0] = simd::fma_exact<Arch>(wv[u * 3 + 2], F::load_unaligned(rows[u] + 1), acc[0]);
+    }
+    depthwise_store<1>(a, c, acc, y_row, kW);
+  };
+  const auto last_vector = [&](int64_t ox0) {
+    F acc[1] = {F(0.0f)};
+    for (int u = 0; u < 3; ++u) {
+      if (!kAllRows && !rows[u]) continue;
+      const F mid = F::load_unaligned(rows[u] + ox0);
+      acc[0] = simd::fma_exact<Arch>(wv[u * 3], F::load_unaligned(rows[u] + ox0 - 1), acc[0]);
+      acc[0] = simd::fma_exact<Arch>(wv[u * 3 + 1], mid, acc[0]);
+      acc[0] = simd::fma_exact<Arch>(wv[u * 3 + 2], simd::shift_down_zero<Arch>(mid), acc[0]);
+    }
+    depthwise_store<1>(a, c, acc, y_row + ox0, kW);
+  };
+  // Any other vector whose taps reach past the row: columns ox0 - 1 .. ox0 + kW, zero outside.
   const auto edge = [&](int64_t ox0) {
     alignas(64) float ext[3][kW + 2];
     const float* er[3];
     for (int u = 0; u < 3; ++u) {
       er[u] = rows[u] ? ext[u] : nullptr;
-      if (!rows[u]) continue;
-      for (int64_t i = 0; i < kW + 2; ++i) {
-        const int64_t col = ox0 - 1 + i;
-        ext[u][i] = col >= 0 && col < ow ? rows[u][col] : 0.0f;
-      }
+      if (rows[u]) depthwise3x3_edge_columns(rows[u], ox0, ow, ext[u]);
     }
     F acc[1];
-    depthwise3x3_sum<1>(er, 0, w, acc);
+    depthwise3x3_sum<1, kAllRows>(er, 0, wv, acc);
     depthwise_store<1>(a, c, acc, y_row + ox0, std::min<int64_t>(kW, ow - ox0));
   };
-  edge(0);
+  if (ow > kW) first_vector();
+  else edge(0);
   // Inside: a vector from ox0 reads columns ox0 - 1 .. ox0 + kW. Four vectors at a time for
   // four independent fma chains, then one at a time.
   constexpr int kDwNv = 4;
   int64_t ox0 = kW;
   for (; ox0 + kDwNv * kW < ow; ox0 += kDwNv * kW) {
     F acc[kDwNv];
-    depthwise3x3_sum<kDwNv>(rows, ox0 - 1, w, acc);
+    depthwise3x3_sum<kDwNv, kAllRows>(rows, ox0 - 1, wv, acc);
     depthwise_store<kDwNv>(a, c, acc, y_row + ox0, kDwNv * kW);
   }
   for (; ox0 + kW < ow; ox0 += kW) {
     F acc[1];
-    depthwise3x3_sum<1>(rows, ox0 - 1, w, acc);
+    depthwise3x3_sum<1, kAllRows>(rows, ox0 - 1, wv, acc);
     depthwise_store<1>(a, c, acc, y_row + ox0, kW);
   }
-  for (; ox0 < ow; ox0 += kW) edge(ox0);
+  if (ox0 < ow && ox0 + kW == ow) last_vector(ox0);
+  else if (ox0 < ow) edge(ox0);
+}
+
+// Output row oy of channel c (input plane x_chan) into y_row.
+void depthwise3x3_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const float* x_chan, float* y_row) {
+  const Conv2dShape& s = a.s;
+  const float* w = a.w + c * 9;
+  const float* rows[3];
+  for (int u = 0; u < 3; ++u) {
+    const int64_t iy = oy - 1 + u;
+    rows[u] = iy >= 0 && iy < s.ih ? x_chan + iy * s.iw : nullptr;
+  }
+  F wv[9];
+  for (int k = 0; k < 9; ++k) wv[k] = F(w[k]);
+  if (rows[0] && rows[2]) depthwise3x3_row_taps<true>(a, c, rows, wv, y_row);
+  else depthwise3x3_row_taps<false>(a, c, rows, wv, y_row);
 }
 
 // Offsets of the kw taps of a panel row (phase and index after stride de-interleaving).
