@@ -150,7 +150,7 @@ struct ScratchLayout {
     line_floats = phase * m;
     phase_floats = a * m * phase;
   }
-  int64_t total() const { return v_floats + m_floats + line_floats + phase_floats; }
+  int64_t total() const { return v_floats + m_floats + line_floats + 2 * phase_floats; }
 };
 
 // Vectors of tiles per block: 3 where the registers hold MR x 3 accumulators (AVX-512's 32),
@@ -197,7 +197,8 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
   float* vbuf = scratch;                    // [P][vstride]: [ic][TB] per point
   float* mbuf = vbuf + lay.v_floats;        // [P][mstride]: [ocp][TB] per point
   float* line = mbuf + lay.m_floats;        // [kPhase * M]: a zero-padded copy of a run's columns
-  float* phase = line + lay.line_floats;    // [A][M][kPhase]
+  float* const phases[2] = {line + lay.line_floats,  // two of [A][M][kPhase]
+                            line + lay.line_floats + lay.phase_floats};
   const int64_t row_lanes = tw + 1;
   const int64_t lanes_total = range_lanes<M>(s, ty_begin, ty_end);
   if (lanes_total <= 0) return;
@@ -215,8 +216,12 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
       runs[nruns++] = TileRun{ty, tx, q - s0, len};
       q += len;
     }
-    // (1) Input transform of every channel.
-    for (int64_t c = 0; c < s.ic; ++c) {
+    // (1) Input transform of every channel: its patches split into phase rows, then
+    // transformed. Channel c is split before channel c - 1 is transformed, into the other of
+    // two phase buffers: the transform loads 16 entries from wherever a tile starts, so each
+    // load overlaps two of the split's stores; loaded right after them, while they are still
+    // in the store buffer, a load like that waits for them to reach the cache.
+    const auto split_channel = [&](int64_t c, float* phase) {
       const float* xc = x_img + c * plane;
       for (int ri = 0; ri < nruns; ++ri) {
         const TileRun& run = runs[ri];
@@ -256,6 +261,8 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
           }
         }
       }
+    };
+    const auto transform_channel = [&](int64_t c, const float* phase) {
       for (int v = 0; v < nv; ++v) {
         V d[P], t[P], out[P];
         for (int r = 0; r < A; ++r)
@@ -265,7 +272,12 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
         for (int col = 0; col < A; ++col) input_transform_1d<Ops, M>(t + col, A, out + col, A);  // B^T .
         for (int k = 0; k < P; ++k) Ops::store(vbuf + k * vstride + c * TB + v * W, out[k]);
       }
+    };
+    for (int64_t c = 0; c < s.ic; ++c) {
+      split_channel(c, phases[c & 1]);
+      if (c > 0) transform_channel(c - 1, phases[(c - 1) & 1]);
     }
+    transform_channel(s.ic - 1, phases[(s.ic - 1) & 1]);
     // (2) The P products over ic (in order), every output-channel block.
     for (int k = 0; k < P; ++k) {
       const float* vk = vbuf + static_cast<int64_t>(k) * vstride;
