@@ -29,6 +29,7 @@ add_library(irtrack_kernels STATIC
   resize/resize_reference.cpp
   softmax/softmax_reference.cpp
   softmax/softmax_fast.cpp
+  softmax/dfl_expectation.cpp
   gemm/matmul_reference.cpp
 )
 irtrack_add_isa_variants(irtrack_kernels boxes/score_scan_simd.cpp)
@@ -37,6 +38,7 @@ irtrack_add_isa_variants(irtrack_kernels flow/farneback_rows_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels conv/conv2d_fast_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels conv/winograd_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels softmax/softmax_fast_simd.cpp)
+irtrack_add_isa_variants(irtrack_kernels softmax/dfl_expectation_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels pool/maxpool_fast_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels resize/resize_fast_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels eltwise/binary_fast_simd.cpp)

@@ -5,25 +5,10 @@
 
 #include "engine/ops/op_support.h"
 #include "engine/ops/slice_plan.h"
+#include "engine/runtime/tensor_uses.h"
 
 namespace irtrack {
 namespace {
-
-struct Uses {
-  std::vector<int> producer, reads;
-  explicit Uses(const Graph& g) : producer(g.tensors.size(), -1), reads(g.tensors.size(), 0) {
-    for (size_t k = 0; k < g.nodes.size(); ++k) {
-      for (int32_t id : g.nodes[k].outputs) producer[static_cast<size_t>(id)] = static_cast<int>(k);
-      for (int32_t id : g.nodes[k].inputs)
-        if (id >= 0) ++reads[static_cast<size_t>(id)];
-    }
-    for (int32_t id : g.outputs) ++reads[static_cast<size_t>(id)];  // a graph output must be stored
-  }
-  // The node producing tensor t when t is read exactly once, else -1.
-  int single_use_producer(int32_t t) const {
-    return t >= 0 && reads[static_cast<size_t>(t)] == 1 ? producer[static_cast<size_t>(t)] : -1;
-  }
-};
 
 bool is_float(const Graph& g, int32_t t) { return g.tensors[static_cast<size_t>(t)].dtype == DType::kFloat32; }
 const std::vector<int64_t>& shape_of(const Graph& g, int32_t t) { return g.tensors[static_cast<size_t>(t)].shape; }
@@ -38,7 +23,7 @@ bool is_level_softmax(const Graph& g, const Node& n) {
 
 // Slice node `s` takes one whole channel of a Softmax-over-levels output: returns the
 // channel and the softmax output, or -1.
-int64_t weight_channel(const Graph& g, const Uses& u, const Node& s, int32_t* weights) {
+int64_t weight_channel(const Graph& g, const TensorUses& u, const Node& s, int32_t* weights) {
   if (s.op != "Slice" || s.inputs.empty() || s.inputs[0] < 0 || s.outputs.size() != 1) return -1;
   const int sm = u.producer[static_cast<size_t>(s.inputs[0])];
   if (sm < 0 || !is_level_softmax(g, g.nodes[static_cast<size_t>(sm)])) return -1;
@@ -61,7 +46,7 @@ struct Term {
   int64_t channel = -1;
   int mul = -1, slice = -1;
 };
-bool term_of(const Graph& g, const Uses& u, int mul, Term* t) {
+bool term_of(const Graph& g, const TensorUses& u, int mul, Term* t) {
   const Node& m = g.nodes[static_cast<size_t>(mul)];
   if (m.op != "Mul" || m.inputs.size() != 2 || m.outputs.size() != 1 || !is_float(g, m.outputs[0])) return false;
   for (int side = 0; side < 2; ++side) {
@@ -82,7 +67,7 @@ bool term_of(const Graph& g, const Uses& u, int mul, Term* t) {
 }
 
 // The term feeding input `id` of an Add when `id` is read only there.
-bool term_input(const Graph& g, const Uses& u, int32_t id, Term* t) {
+bool term_input(const Graph& g, const TensorUses& u, int32_t id, Term* t) {
   const int mul = u.single_use_producer(id);
   return mul >= 0 && term_of(g, u, mul, t);
 }
@@ -90,7 +75,7 @@ bool term_input(const Graph& g, const Uses& u, int32_t id, Term* t) {
 }  // namespace
 
 std::vector<FusedWeightedSum> find_weighted_sums(const Graph& g) {
-  const Uses u(g);
+  const TensorUses u(g);
   std::vector<FusedWeightedSum> found;
   for (size_t k = 0; k < g.nodes.size(); ++k) {
     const Node& first = g.nodes[k];

@@ -2,25 +2,18 @@
 #include "engine/runtime/conv_fusion.h"
 
 #include "engine/ops/conv_layers.h"
+#include "engine/runtime/tensor_uses.h"
 
 namespace irtrack {
 
 std::vector<FusedConvPair> find_depthwise_pointwise_pairs(const Graph& g, const KernelOptions& options) {
-  const size_t nt = g.tensors.size();
-  std::vector<int> producer(nt, -1), reads(nt, 0);
-  for (size_t k = 0; k < g.nodes.size(); ++k) {
-    for (int32_t id : g.nodes[k].outputs) producer[static_cast<size_t>(id)] = static_cast<int>(k);
-    for (int32_t id : g.nodes[k].inputs)
-      if (id >= 0) ++reads[static_cast<size_t>(id)];
-  }
-  for (int32_t id : g.outputs) ++reads[static_cast<size_t>(id)];  // a graph output must be stored
+  const TensorUses uses(g);
   std::vector<FusedConvPair> pairs;
   for (size_t j = 0; j < g.nodes.size(); ++j) {
     const Node& pw = g.nodes[j];
     if (pw.op != "Conv" || pw.inputs.empty() || pw.inputs[0] < 0) continue;
-    const size_t t = static_cast<size_t>(pw.inputs[0]);
-    const int k = producer[t];
-    if (k < 0 || reads[t] != 1 || g.nodes[static_cast<size_t>(k)].outputs.size() != 1) continue;
+    const int k = uses.single_use_producer(pw.inputs[0]);
+    if (k < 0 || g.nodes[static_cast<size_t>(k)].outputs.size() != 1) continue;
     const Node& dw = g.nodes[static_cast<size_t>(k)];
     if (conv_node_path(g, pw, options) != ConvPath::kPointwise || conv_node_path(g, dw, options) != ConvPath::kDepthwise)
       continue;

@@ -10,6 +10,7 @@
 #include "engine/ops/conv_layers.h"
 #include "engine/ops/op_support.h"
 #include "engine/runtime/asff_fusion.h"
+#include "engine/runtime/dfl_fusion.h"
 #include "engine/runtime/conv_fusion.h"
 
 namespace irtrack {
@@ -131,15 +132,18 @@ Status Session::prepare() {
   k.threads = options_.threads;
   k.winograd = options_.winograd;
   // Fusions change what a step reads and writes; kept intermediates (--dump-all) need every
-  // tensor, so they turn fusion off. Two fusions: depthwise + 1x1 (conv_fusion.h) and the
-  // ASFF weighted sums (asff_fusion.h).
+  // tensor, so they turn fusion off. Three fusions: depthwise + 1x1 (conv_fusion.h), the
+  // ASFF weighted sums (asff_fusion.h) and the head's DFL decoding (dfl_fusion.h).
   const bool fuse = options_.kernels == KernelSet::kFast && !options_.keep_intermediates;
   const std::vector<FusedConvPair> fused = fuse ? find_depthwise_pointwise_pairs(g, k) : std::vector<FusedConvPair>();
   const std::vector<FusedWeightedSum> sums = fuse ? find_weighted_sums(g) : std::vector<FusedWeightedSum>();
   std::vector<NodeIo> io = fused_node_io(g, fused);
   apply_weighted_sum_io(sums, &io);
+  const std::vector<FusedDfl> dfl = fuse ? find_dfl_chains(g, k) : std::vector<FusedDfl>();
+  apply_dfl_io(dfl, &io);
   std::vector<int> fused_dw(g.nodes.size(), -1);  // node -> its 1x1 partner, at depthwise nodes
   std::vector<int> fused_sum(g.nodes.size(), -1);  // node -> its weighted sum, at the last Add
+  std::vector<int> fused_dfl(g.nodes.size(), -1);  // node -> its DFL chain, at the Conv
   std::vector<char> fused_away(g.nodes.size(), 0);
   for (const FusedConvPair& p : fused) {
     fused_dw[static_cast<size_t>(p.dw)] = p.pw;
@@ -148,6 +152,10 @@ Status Session::prepare() {
   for (size_t i = 0; i < sums.size(); ++i) {
     fused_sum[static_cast<size_t>(sums[i].run_at)] = static_cast<int>(i);
     for (int q : sums[i].silent) fused_away[static_cast<size_t>(q)] = 1;
+  }
+  for (size_t i = 0; i < dfl.size(); ++i) {
+    fused_dfl[static_cast<size_t>(dfl[i].run_at)] = static_cast<int>(i);
+    for (int q : dfl[i].silent) fused_away[static_cast<size_t>(q)] = 1;
   }
   plan_ = plan_memory(g, !options_.keep_intermediates, &io);
   if (options_.max_arena_bytes && plan_.arena_bytes > options_.max_arena_bytes)
@@ -167,6 +175,7 @@ Status Session::prepare() {
     if (fused_dw[node] >= 0)
       IRTRACK_RETURN_IF_ERROR(create_fused_depthwise_pointwise(g, n, g.nodes[static_cast<size_t>(fused_dw[node])], k, &s.kernel));
     else if (fused_sum[node] >= 0) s.kernel = create_weighted_sum_kernel(g, sums[static_cast<size_t>(fused_sum[node])]);
+    else if (fused_dfl[node] >= 0) s.kernel = create_dfl_kernel(g, dfl[static_cast<size_t>(fused_dfl[node])]);
     else if (fused_away[node]) s.kernel.reset(new FusedAwayKernel());
     else IRTRACK_RETURN_IF_ERROR(find_op(n.op)->create(g, n, k, &s.kernel));
     for (int32_t id : io[node].inputs) {
