@@ -13,18 +13,70 @@ using Arch = IRTRACK_ARCH;
 using F = xsimd::batch<float, Arch>;
 constexpr int64_t kW = static_cast<int64_t>(F::size);
 
-// m after one more tap v, per lane: a NaN already in m stays; a NaN in v replaces m; else max.
+// m after one more tap v, per lane: a NaN already in m stays; a NaN in v replaces m; else
+// the larger, m when they are equal (the reference's `if (v > m) m = v`: of +0 and -0 the
+// first met stays). x86's max returns its second operand on a tie, hence max(v, m).
 inline F max_tap(const F& m, const F& v) {
-  return xsimd::select(xsimd::isnan(m), m, xsimd::select(xsimd::isnan(v), v, xsimd::max(m, v)));
+  return xsimd::select(xsimd::isnan(m), m, xsimd::select(xsimd::isnan(v), v, xsimd::max(v, m)));
+}
+
+// Planes small enough for a stack copy padded with -inf (SPPF's, at the models' P5): every
+// output then takes the vector loop, where the border outputs would each take the reference's
+// scalar per-tap loop (most of the time on a 20-wide plane). A -inf tap is what the
+// reference's skipped padding tap is: it never changes m, NaN or not.
+constexpr int64_t kPaddedFloats = 4096;
+
+// The padded plane's geometry: rows from -pad_top, columns from -pad_left, wide enough for a
+// whole vector of outputs from any column.
+struct PaddedPlane {
+  int64_t h = 0, w = 0;
+  explicit PaddedPlane(const Pool2dShape& s) {
+    const int64_t last_row = (s.oh - 1) * s.stride_h - s.pad_top + (s.kh - 1) * s.dil_h;
+    const int64_t last_col = std::max<int64_t>(s.ow, kW) - 1 - s.pad_left + (s.kw - 1) * s.dil_w;
+    h = std::max<int64_t>(s.ih, last_row + 1) + s.pad_top;
+    w = std::max<int64_t>(s.iw, last_col + 1) + s.pad_left;
+  }
+  bool fits() const { return h * w <= kPaddedFloats; }
+};
+
+void maxpool_padded(const Pool2dShape& s, const PaddedPlane& g, const float* xp, float* yp) {
+  alignas(64) float buf[kPaddedFloats];
+  std::fill(buf, buf + g.h * g.w, -std::numeric_limits<float>::infinity());
+  for (int64_t iy = 0; iy < s.ih; ++iy) std::copy(xp + iy * s.iw, xp + (iy + 1) * s.iw, buf + (iy + s.pad_top) * g.w + s.pad_left);
+  for (int64_t oy = 0; oy < s.oh; ++oy) {
+    float* yr = yp + oy * s.ow;
+    // Whole vectors, the last one overlapping the one before (the same values again) or, on a
+    // plane narrower than a vector, partial.
+    for (int64_t ox0 = 0; ox0 < s.ow; ox0 += kW) {
+      const int64_t ox = s.ow >= kW ? std::min(ox0, s.ow - kW) : 0;
+      F m(-std::numeric_limits<float>::infinity());
+      for (int64_t ky = 0; ky < s.kh; ++ky) {
+        const float* row = buf + (oy * s.stride_h + ky * s.dil_h) * g.w + ox;
+        for (int64_t kx = 0; kx < s.kw; ++kx) m = max_tap(m, F::load_unaligned(row + kx * s.dil_w));
+      }
+      if (s.ow >= kW) {
+        m.store_unaligned(yr + ox);
+      } else {
+        alignas(64) float lanes[kW];
+        m.store_aligned(lanes);
+        std::copy(lanes, lanes + s.ow, yr);
+      }
+    }
+  }
 }
 
 void maxpool(const Pool2dShape& s, const float* x, float* y, int64_t plane_begin, int64_t plane_end) {
   // Output columns whose window row is inside [0, iw): ox - pad_left >= 0 and
   // ox - pad_left + (kw - 1) * dil_w < iw (stride 1 along x).
   const int64_t lo = s.pad_left, hi = s.iw + s.pad_left - (s.kw - 1) * s.dil_w;  // [lo, hi)
+  const PaddedPlane padded(s);
   for (int64_t p = plane_begin; p < plane_end; ++p) {
     const float* xp = x + p * s.ih * s.iw;
     float* yp = y + p * s.oh * s.ow;
+    if (padded.fits()) {
+      maxpool_padded(s, padded, xp, yp);
+      continue;
+    }
     for (int64_t oy = 0; oy < s.oh; ++oy) {
       float* yr = yp + oy * s.ow;
       int64_t ox = 0;
