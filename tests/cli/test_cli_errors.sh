@@ -79,6 +79,8 @@ if "$IRTRACK" convert --help >/dev/null 2>&1; then
   expect 0 "output output0 [1, 2, 8, 8] float32" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --output-dir "$tmp/inf" --threads 2
   [ -s "$tmp/inf/output0.npy" ] || { echo "FAIL: infer wrote no output0.npy"; fail=$((fail + 1)); }
   expect 0 "min" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --repeat 3
+  expect 0 "slowest nodes" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --profile-nodes 1
+  expect 1 "--profile-nodes must be >= 0" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --profile-nodes -1
   # input, the Conv+SiLU result and the output (the Mul by two)
   expect 0 "dumped 3 tensors" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --dump-all "$tmp/dump"
   [ -s "$tmp/dump/images.npy" ] && [ -s "$tmp/dump/output0.npy" ] || { echo "FAIL: --dump-all misses a tensor"; fail=$((fail + 1)); }

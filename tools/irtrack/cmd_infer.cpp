@@ -66,7 +66,8 @@ int fail(const Status& st) {
 
 int cmd_infer(int argc, char** argv) {
   ArgSpec spec;
-  spec.value_flags = {"--input", "--output-dir", "--threads", "--kernels", "--dump-all", "--repeat", "--isa"};
+  spec.value_flags = {"--input", "--output-dir", "--threads", "--kernels", "--dump-all", "--repeat", "--isa",
+                      "--profile-nodes"};
   spec.repeated_flags = {"--input"};
   spec.switches = {"--help", "--profile", "--no-winograd"};
   Args args;
@@ -76,11 +77,13 @@ int cmd_infer(int argc, char** argv) {
     std::fprintf(help ? stdout : stderr,
                  "usage: irtrack infer MODEL.irm --input X.npy [--input Y.npy ...] [--output-dir DIR]\n"
                  "                     [--threads N] [--kernels reference|fast] [--no-winograd] [--dump-all DIR]\n"
-                 "                     [--repeat N] [--profile] [--isa NAME]\n"
+                 "                     [--repeat N] [--profile] [--profile-nodes N] [--isa NAME]\n"
                  "  inputs in graph-input order; writes DIR/<output name>.npy for each graph output;\n"
                  "  --dump-all writes every tensor the run computes under its ONNX name;\n"
                  "  --repeat N runs N more times after the first and prints min / median ms of run()\n"
-                 "  --profile prints the time per op type over the repeats (or the one run)\n"
+                 "  --profile prints the time per op type over the repeats (or the one run) and the 12\n"
+                 "  slowest nodes (--profile-nodes N: the N slowest; a fused group shows under the node that\n"
+                 "  runs it: the depthwise of a depthwise + 1x1 pair, the last Add of an ASFF sum, the DFL Conv)\n"
                  "  --kernels fast: SIMD kernels where they exist (convolution, softmax, MatMul, max pooling),\n"
                  "  bit-identical to the reference, except Winograd for wide 3x3 stride-1 convolutions (other\n"
                  "  bits, within tolerance); --no-winograd keeps every fast kernel bit-identical\n"
@@ -129,7 +132,12 @@ int cmd_infer(int argc, char** argv) {
     st = s.set_input(i, d, a.shape, a.data.data());
     if (!st.ok()) return fail(st.prefix(inputs[i]));
   }
-  const bool profile = args.switches.count("--profile") > 0;
+  long long profile_nodes = 12;
+  if (args.has("--profile-nodes")) {
+    st = to_int("--profile-nodes", args.get("--profile-nodes", ""), &profile_nodes);
+    if (!st.ok() || profile_nodes < 0) return fail(st.ok() ? Status::Error("--profile-nodes must be >= 0") : st);
+  }
+  const bool profile = args.switches.count("--profile") > 0 || args.has("--profile-nodes");
   s.set_profiling(profile);
   const auto t0 = std::chrono::steady_clock::now();
   st = s.run();
@@ -194,7 +202,7 @@ int cmd_infer(int argc, char** argv) {
     for (size_t k = 0; k < order.size(); ++k) order[k] = k;
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return s.node_ms()[a] > s.node_ms()[b]; });
     std::printf("slowest nodes (ms per run):\n");
-    for (size_t r = 0; r < std::min<size_t>(12, order.size()); ++r) {
+    for (size_t r = 0; r < std::min<size_t>(static_cast<size_t>(profile_nodes), order.size()); ++r) {
       const Node& n = s.graph().nodes[order[r]];
       std::string shapes;
       for (int32_t id : n.inputs) {
