@@ -100,20 +100,6 @@ inline void zero_outside_phases(int64_t lo, int64_t hi, int64_t count, int64_t a
   }
 }
 
-// Prefetches the columns [x0, x0 + cols) of the A input rows from iy0 that lie inside the image.
-constexpr int64_t kPrefetchAhead = 2;
-template <int A>
-inline void prefetch_rows(const float* plane, const Conv2dShape& s, int64_t iy0, int64_t x0, int64_t cols) {
-  const int64_t lo = std::max<int64_t>(x0, 0), hi = std::min<int64_t>(x0 + cols, s.iw);
-  for (int r = 0; r < A; ++r) {
-    const int64_t iy = iy0 + r;
-    if (iy < 0 || iy >= s.ih || lo >= hi) continue;
-    const float* row = plane + iy * s.iw;
-    for (int64_t x = lo; x < hi; x += 16) __builtin_prefetch(row + x);
-    __builtin_prefetch(row + hi - 1);
-  }
-}
-
 // One register block of the products: MR output channels x NV vectors of tiles, K = ic in
 // order (NV a template parameter so the accumulators stay in registers).
 template <class Ops, int MR, int NV, int TB>
@@ -228,10 +214,10 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
         const int64_t count = run.n + 1;               // entries the run's lanes read
         const int64_t x0 = run.tx * M - s.pad_left;     // input column of the run's entry 0
         const int64_t cols = count * M;
-        // The rows of a channel a few ahead: channels are a plane apart, too far for the
-        // hardware prefetcher to follow.
-        if (c + kPrefetchAhead < s.ic)
-          prefetch_rows<A>(xc + kPrefetchAhead * plane, s, run.ty * M - s.pad_top, x0, cols);
+        // No software prefetch: a run's rows of one channel are one contiguous stretch, which
+        // the hardware prefetcher follows. Prefetching the rows two channels ahead cost more
+        // than it saved (without it, fastest of 5 alternating rounds: 64 -> 64 at 128x160
+        // 3.43 -> 3.30 ms, 256 -> 256 at 64x80 10.18 -> 9.95, 256 -> 64 at 128x160 13.43 -> 13.37).
         // Columns of the run inside the row: [lo, hi).
         const int64_t lo = std::clamp<int64_t>(-x0, 0, cols), hi = std::clamp<int64_t>(s.iw - x0, lo, cols);
         for (int r = 0; r < A; ++r) {
