@@ -332,8 +332,11 @@ class MatMulKernel : public OpKernel {
     const float* B = in[1].as<const float>();
     float* C = out[0].as<float>();
     parallel_rows(pool, batches * m, batches * m * k * nn, [&](size_t lo, size_t hi, int) {
-      for (size_t r = lo; r < hi; ++r) {
+      // The rows of this range one batch element at a time, all of that element's rows in one
+      // call (the fast kernel blocks several rows over each load of B).
+      for (size_t r = lo; r < hi;) {
         const int64_t bi = static_cast<int64_t>(r) / m, row = static_cast<int64_t>(r) % m;
+        const int64_t rows = std::min<int64_t>(m - row, static_cast<int64_t>(hi - r));
         int64_t rem = bi, oa = 0, ob = 0;
         for (int j = bt.rank - 1; j >= 0; --j) {
           const int64_t idx = rem % bt.d[j];
@@ -342,8 +345,9 @@ class MatMulKernel : public OpKernel {
           ob += idx * sb[j];
         }
         // Batch strides count batch elements; each is an m*k (a) or k*n (b) matrix.
-        if (fast_) fast_->matmul(A + oa * m * k, B + ob * k * nn, C + bi * m * nn, m, k, nn, row, row + 1);
-        else matmul_reference(A + oa * m * k, B + ob * k * nn, C + bi * m * nn, m, k, nn, row, row + 1);
+        if (fast_) fast_->matmul(A + oa * m * k, B + ob * k * nn, C + bi * m * nn, m, k, nn, row, row + rows);
+        else matmul_reference(A + oa * m * k, B + ob * k * nn, C + bi * m * nn, m, k, nn, row, row + rows);
+        r += static_cast<size_t>(rows);
       }
     });
     return Status::Ok();

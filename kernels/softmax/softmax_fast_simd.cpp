@@ -86,14 +86,44 @@ void softmax(const float* x, float* y, int64_t outer, int64_t axis, int64_t inne
   softmax_reference(x, y, outer, axis, inner, begin, end);
 }
 
+// Rows of A per register block: kRows x kBlock vectors of accumulators share each B load (24
+// of AVX-512's 32 registers; 8 of the 16 elsewhere). One row at a time, each B vector feeds
+// one fma: the loads, not the fmas, were the limit (the PSA attention's 64 x 320 x 320 ran at
+// a quarter of the peak).
+constexpr int64_t kBlock = 4;
+constexpr int64_t kRows = kW >= 16 ? 6 : 2;
+
+// Output rows [i, i + kRows), columns [j, j + kBlock * kW): K in order with fma, per output.
+inline void matmul_rows_block(const float* a, const float* b, float* c, int64_t k, int64_t n, int64_t i, int64_t j) {
+  F acc[kRows][kBlock];
+  for (int64_t r = 0; r < kRows; ++r)
+    for (int64_t q = 0; q < kBlock; ++q) acc[r][q] = F(0.0f);
+  for (int64_t p = 0; p < k; ++p) {
+    const float* bp = b + p * n + j;
+    F bv[kBlock];
+    for (int64_t q = 0; q < kBlock; ++q) bv[q] = F::load_unaligned(bp + q * kW);
+    for (int64_t r = 0; r < kRows; ++r) {
+      const F av(a[(i + r) * k + p]);
+      for (int64_t q = 0; q < kBlock; ++q) acc[r][q] = simd::fma_exact<Arch>(av, bv[q], acc[r][q]);
+    }
+  }
+  for (int64_t r = 0; r < kRows; ++r)
+    for (int64_t q = 0; q < kBlock; ++q) acc[r][q].store_unaligned(c + (i + r) * n + j + q * kW);
+}
+
 void matmul(const float* a, const float* b, float* c, int64_t m, int64_t k, int64_t n, int64_t row_begin,
             int64_t row_end) {
   (void)m;
-  constexpr int64_t kBlock = 4;
-  for (int64_t i = row_begin; i < row_end; ++i) {
-    const float* ai = a + i * k;
-    float* ci = c + i * n;
-    int64_t j = 0;
+  // Whole blocks of kRows rows over their first `wide` columns; then, one row at a time, the
+  // columns left (all of them for the rows after the last whole block).
+  const int64_t wide = n / (kBlock * kW) * (kBlock * kW);
+  int64_t blocked_end = row_begin;
+  for (; blocked_end + kRows <= row_end; blocked_end += kRows)
+    for (int64_t j = 0; j < wide; j += kBlock * kW) matmul_rows_block(a, b, c, k, n, blocked_end, j);
+  for (int64_t r = row_begin; r < row_end; ++r) {
+    const float* ai = a + r * k;
+    float* ci = c + r * n;
+    int64_t j = r < blocked_end ? wide : 0;
     for (; j + kBlock * kW <= n; j += kBlock * kW) {
       F acc[kBlock] = {F(0.0f), F(0.0f), F(0.0f), F(0.0f)};
       for (int64_t p = 0; p < k; ++p) {

@@ -70,9 +70,9 @@ TEST(MatMulFast, BitIdenticalToTheReference) {
   for (const SoftmaxFastTable* t : tables()) {
     const int64_t w = t->lanes;
     for (int64_t n : {int64_t(1), w - 1, w, w + 1, 4 * w, 4 * w + 3, int64_t(320)})
-      for (int64_t k : {int64_t(1), int64_t(17), int64_t(64)}) {
-        const int64_t m = 5;
-        SCOPED_TRACE(::testing::Message() << t->isa << " n=" << n << " k=" << k);
+      for (int64_t k : {int64_t(1), int64_t(17), int64_t(64)})
+      for (int64_t m : {int64_t(5), int64_t(15)}) {  // 15: blocks of rows, then single rows
+        SCOPED_TRACE(::testing::Message() << t->isa << " n=" << n << " k=" << k << " m=" << m);
         const auto a = random_vec(static_cast<size_t>(m * k), 3, 1.0f), b = random_vec(static_cast<size_t>(k * n), 4, 1.0f);
         std::vector<float> want(static_cast<size_t>(m * n)), got(static_cast<size_t>(m * n) + 1);
         matmul_reference(a.data() + 1, b.data() + 1, want.data(), m, k, n, 0, m);
