@@ -1,6 +1,6 @@
 // Batch operations xsimd 8.1 lacks or gets inexact: float32 <-> float64 halves, widening
-// integer loads, IEEE division, fused multiply-add on AVX-512, rounding to an integer and
-// scaling by a power of two. Per-ISA intrinsics chosen with `if constexpr` on the
+// integer loads, IEEE division, fused multiply-add on AVX-512, rounding to an integer,
+// scaling by a power of two and gathers. Per-ISA intrinsics chosen with `if constexpr` on the
 // architecture (only the branch of the compiled ISA is instantiated), with a portable
 // fallback for any other architecture.
 #pragma once
@@ -175,6 +175,22 @@ inline xsimd::batch<float, A> times_pow2(const xsimd::batch<float, A>& y, const 
     using I = xsimd::batch<int32_t, A>;
     const I bits = (xsimd::batch_cast<int32_t>(n) + I(127)) << 23;
     return y * xsimd::bitwise_cast<xsimd::batch<float, A>>(bits);
+  }
+}
+
+// base[idx[lane]] per lane. xsimd 8.1 emulates gathers lane by lane; where the ISA has a
+// gather instruction it is used directly.
+template <class A>
+inline xsimd::batch<float, A> gather_f32(const float* base, const xsimd::batch<int32_t, A>& idx) {
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
+    return _mm512_i32gather_ps(idx, base, 4);
+  } else if constexpr (std::is_base_of<xsimd::avx2, A>::value) {
+    return _mm256_i32gather_ps(base, idx, 4);
+  } else
+#endif
+  {
+    return xsimd::batch<float, A>::gather(base, idx);
   }
 }
 

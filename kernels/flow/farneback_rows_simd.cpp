@@ -22,22 +22,6 @@ constexpr int kL = static_cast<int>(fv::size);
 
 inline fv ld(const float* p) { return fv::load_unaligned(p); }
 
-// xsimd 8.1 emulates gathers lane by lane; where the ISA has a gather instruction it is used
-// directly (a template, so only the branch of this file's ISA is ever instantiated).
-template <class A>
-inline xsimd::batch<float, A> gather_f32(const float* base, const xsimd::batch<int32_t, A>& idx) {
-#if IRTRACK_X86_INTRINSICS
-  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
-    return _mm512_i32gather_ps(idx, base, 4);
-  } else if constexpr (std::is_base_of<xsimd::avx2, A>::value) {
-    return _mm256_i32gather_ps(base, idx, 4);
-  } else
-#endif
-  {
-    return xsimd::batch<float, A>::gather(base, idx);
-  }
-}
-
 void sym_vertical(const float* const* rows, const float* k, int r, float* out, int n) {
   int x = 0;
   for (; x + kL <= n; x += kL) {
@@ -219,8 +203,8 @@ void update_matrices(const FlowMatricesRow& a) {
       const iv o = xsimd::select(inside_i, y1 * stride + x1, zero);
       for (int p = 0; p < 5; ++p) {
         const float* b = a.r1[p];
-        const fv v00 = gather_f32<Arch>(b, o), v01 = gather_f32<Arch>(b + 1, o);
-        const fv v10 = gather_f32<Arch>(b + a.r1_stride, o), v11 = gather_f32<Arch>(b + a.r1_stride + 1, o);
+        const fv v00 = simd::gather_f32<Arch>(b, o), v01 = simd::gather_f32<Arch>(b + 1, o);
+        const fv v10 = simd::gather_f32<Arch>(b + a.r1_stride, o), v11 = simd::gather_f32<Arch>(b + a.r1_stride + 1, o);
         r[p] = a00 * v00 + a01 * v01 + a10 * v10 + a11 * v11;
       }
     }
@@ -411,7 +395,7 @@ void resample_row(const float* src, const int32_t* index, const float* frac, flo
   for (; x + kL <= n; x += kL) {
     const iv i = iv::load_unaligned(index + x);
     const fv f = ld(frac + x);
-    const fv a = gather_f32<Arch>(src, i), b = gather_f32<Arch>(src + 1, i);
+    const fv a = simd::gather_f32<Arch>(src, i), b = simd::gather_f32<Arch>(src + 1, i);
     // The f == 0 lanes keep src[i] itself (a * 1 + b * 0 would turn -0 into +0).
     xsimd::select(f == zero, a, a * (one - f) + b * f).store_unaligned(out + x);
   }

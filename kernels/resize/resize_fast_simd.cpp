@@ -2,7 +2,9 @@
 #include <xsimd/xsimd.hpp>
 
 #include <cstring>
+#include <type_traits>
 
+#include "kernels/common/simd_convert.h"
 #include "kernels/resize/resize_fast.h"
 
 namespace irtrack {
@@ -12,9 +14,19 @@ using Arch = IRTRACK_ARCH;
 using F = xsimd::batch<float, Arch>;
 constexpr int64_t kW = static_cast<int64_t>(F::size);
 
-// H[ox] = w0[ox] * r[i0[ox]] + w1[ox] * r[i1[ox]]: the reference's inner expression.
+// H[ox] = w0[ox] * r[i0[ox]] + w1[ox] * r[i1[ox]]: the reference's inner expression, a vector
+// of outputs at a time where the ISA gathers in one instruction (AVX2, AVX-512).
 void horizontal(const ResizeAxisTaps& tw, const float* r, float* h, int64_t ow) {
-  for (int64_t ox = 0; ox < ow; ++ox) {
+  using I = xsimd::batch<int32_t, Arch>;
+  int64_t ox = 0;
+  if constexpr (std::is_base_of<xsimd::avx2, Arch>::value || std::is_same<Arch, xsimd::avx512bw>::value)
+    for (; ox + kW <= ow; ox += kW) {
+      const I i0 = I::load_unaligned(tw.i0.data() + ox), i1 = I::load_unaligned(tw.i1.data() + ox);
+      (F::load_unaligned(tw.w0.data() + ox) * simd::gather_f32<Arch>(r, i0) +
+       F::load_unaligned(tw.w1.data() + ox) * simd::gather_f32<Arch>(r, i1))
+          .store_unaligned(h + ox);
+    }
+  for (; ox < ow; ++ox) {
     const size_t k = static_cast<size_t>(ox);
     h[ox] = tw.w0[k] * r[tw.i0[k]] + tw.w1[k] * r[tw.i1[k]];
   }
