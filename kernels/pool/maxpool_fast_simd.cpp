@@ -14,10 +14,10 @@ using F = xsimd::batch<float, Arch>;
 constexpr int64_t kW = static_cast<int64_t>(F::size);
 
 // m after one more tap v, per lane: a NaN already in m stays; a NaN in v replaces m; else
-// the larger, m when they are equal (the reference's `if (v > m) m = v`: of +0 and -0 the
-// first met stays). x86's max returns its second operand on a tie, hence max(v, m).
+// v where v > m, the reference's `if (v > m) m = v`: of +0 and -0 the first met stays. Not a
+// max instruction: on a tie of zeros x86's returns its second operand and NEON's +0.
 inline F max_tap(const F& m, const F& v) {
-  return xsimd::select(xsimd::isnan(m), m, xsimd::select(xsimd::isnan(v), v, xsimd::max(v, m)));
+  return xsimd::select(xsimd::isnan(m), m, xsimd::select(xsimd::isnan(v) || v > m, v, m));
 }
 
 // Planes small enough for a stack copy padded with -inf (SPPF's, at the models' P5): every
