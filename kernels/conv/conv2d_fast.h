@@ -10,7 +10,8 @@
 //  * conv2d_fast_rows: any kernel, stride, padding, dilation, groups — output rows of one image;
 //  * conv2d_fast_pointwise: 1x1 stride 1 unpadded convolution (groups 1) over pixel ranges of
 //    the flattened plane (no panel);
-//  * conv2d_fast_depthwise_rows: groups == ic == oc, one channel at a time;
+//  * conv2d_fast_depthwise_rows: groups == ic == oc, one channel at a time (3x3 stride-1
+//    "same" ones straight from the input rows, without the panel);
 //  * depthwise_pointwise_rows: a depthwise convolution and the 1x1 after it, per row block.
 #pragma once
 

@@ -387,10 +387,13 @@ void depthwise_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const int64_t
 // Depthwise 3x3, stride 1, padding 1, undilated, output as wide as the input (every
 // depthwise layer of the models' heads): the taps come from the input rows themselves. The
 // panel path copies each input row per channel first, and at the models' widths those copies
-// and their bookkeeping cost more than the fmas. Vectors whose taps reach past either end of
-// the row (the first and the last) read a zero-extended copy of their kW + 2 columns. Same
-// taps in the same order, the same zeros and the same skipped rows as depthwise_row, so the
-// same bits.
+// and their bookkeeping cost more than the fmas. A row's first vector (from column 0) and a
+// whole last vector get the column past the row's end by a lane shift with a zero shifted in
+// (simd::shift_up_zero / shift_down_zero); any other vector whose taps reach past the row (a
+// partial last one, a row narrower than a vector) reads a zero-extended copy of its kW + 2
+// columns. Same taps in the same order, the same zeros and the same skipped rows as
+// depthwise_row, so the same bits. (Moved into a header of templates on the architecture, the
+// same code ran 15-20 % slower; kept here.)
 bool is_depthwise3x3_same(const Conv2dShape& s) {
   return conv2d_is_depthwise(s) && s.kh == 3 && s.kw == 3 && s.stride_h == 1 && s.stride_w == 1 && s.dil_h == 1 &&
          s.dil_w == 1 && s.pad_top == 1 && s.pad_left == 1 && s.oh == s.ih && s.ow == s.iw;
@@ -428,21 +431,7 @@ inline void depthwise_store(const Conv2dFastArgs& a, int64_t c, F (&acc)[NV], fl
 }
 
 // ext[i] = column ox0 - 1 + i of an input row of width w, for i < kW + 2, 0 outside [0, w).
-// The two edges of the models' rows (a first vector from column 0, a whole last vector) take
-// one vector copy each; per-element bounds checks here cost more than the vector's fmas.
 inline void depthwise3x3_edge_columns(const float* row, int64_t ox0, int64_t w, float* ext) {
-  if (ox0 == 0 && w > kW) {
-    ext[0] = 0.0f;
-    F::load_unaligned(row).store_unaligned(ext + 1);
-    ext[kW + 1] = row[kW];
-    return;
-  }
-  if (ox0 > 0 && ox0 + kW == w) {
-    F::load_unaligned(row + ox0 - 1).store_unaligned(ext);
-    ext[kW] = row[w - 1];
-    ext[kW + 1] = 0.0f;
-    return;
-  }
   for (int i = 0; i < kW + 2; ++i) ext[i] = 0.0f;
   const int64_t lo = std::max<int64_t>(0, ox0 - 1), hi = std::min<int64_t>(w, ox0 + kW + 1);
   std::memcpy(ext + (lo - (ox0 - 1)), row + lo, static_cast<size_t>(hi - lo) * sizeof(float));
