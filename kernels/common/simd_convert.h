@@ -1,6 +1,6 @@
 // Batch operations xsimd 8.1 lacks or gets inexact: float32 <-> float64 halves, widening
 // integer loads, IEEE division, fused multiply-add on AVX-512, rounding to an integer,
-// scaling by a power of two and gathers. Per-ISA intrinsics chosen with `if constexpr` on the
+// scaling by a power of two, gathers and std::fmax. Per-ISA intrinsics chosen with `if constexpr` on the
 // architecture (only the branch of the compiled ISA is instantiated), with a portable
 // fallback for any other architecture.
 #pragma once
@@ -192,6 +192,13 @@ inline xsimd::batch<float, A> gather_f32(const float* base, const xsimd::batch<i
   {
     return xsimd::batch<float, A>::gather(base, idx);
   }
+}
+
+// std::fmax per lane, as the softmax references take the maximum: a NaN operand yields the
+// other one.
+template <class A>
+inline xsimd::batch<float, A> fmax_lanes(const xsimd::batch<float, A>& m, const xsimd::batch<float, A>& x) {
+  return xsimd::select(xsimd::isnan(x), m, xsimd::select(xsimd::isnan(m), x, xsimd::max(m, x)));
 }
 
 }  // namespace irtrack::simd

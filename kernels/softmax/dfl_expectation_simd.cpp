@@ -16,11 +16,6 @@ using Arch = IRTRACK_ARCH;
 using F = xsimd::batch<float, Arch>;
 constexpr int64_t kW = static_cast<int64_t>(F::size);
 
-// std::fmax per lane: a NaN operand yields the other one.
-inline F fmax_lanes(const F& m, const F& x) {
-  return xsimd::select(xsimd::isnan(x), m, xsimd::select(xsimd::isnan(m), x, xsimd::max(m, x)));
-}
-
 void rows(const DflArgs& a, int64_t row_begin, int64_t row_end) {
   const int64_t r = a.bins, n = a.anchors;
   for (int64_t row = row_begin; row < row_end; ++row) {
@@ -29,7 +24,7 @@ void rows(const DflArgs& a, int64_t row_begin, int64_t row_end) {
     int64_t p = 0;
     for (; p + kW <= n; p += kW) {
       F m = F::load_unaligned(x + p);
-      for (int64_t i = 1; i < r; ++i) m = fmax_lanes(m, F::load_unaligned(x + i * n + p));
+      for (int64_t i = 1; i < r; ++i) m = simd::fmax_lanes<Arch>(m, F::load_unaligned(x + i * n + p));
       F e[kMaxDflBins];
       F sum(0.0f);
       for (int64_t i = 0; i < r; ++i) {

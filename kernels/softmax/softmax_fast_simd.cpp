@@ -19,17 +19,12 @@ using Arch = IRTRACK_ARCH;
 using F = xsimd::batch<float, Arch>;
 constexpr int64_t kW = static_cast<int64_t>(F::size);
 
-// std::fmax per lane: a NaN operand yields the other one.
-inline F fmax_lanes(const F& m, const F& x) {
-  return xsimd::select(xsimd::isnan(x), m, xsimd::select(xsimd::isnan(m), x, xsimd::max(m, x)));
-}
-
 // Lanes = kW consecutive inner positions i0.. of outer block o (count <= kW valid).
 void softmax_lanes(const float* x, float* y, int64_t axis, int64_t inner, int64_t o, int64_t i0) {
   const float* xv = x + o * axis * inner + i0;
   float* yv = y + o * axis * inner + i0;
   F m = F::load_unaligned(xv);
-  for (int64_t k = 1; k < axis; ++k) m = fmax_lanes(m, F::load_unaligned(xv + k * inner));
+  for (int64_t k = 1; k < axis; ++k) m = simd::fmax_lanes<Arch>(m, F::load_unaligned(xv + k * inner));
   F sum(0.0f);
   for (int64_t k = 0; k < axis; ++k) {
     const F e = exp_poly(F::load_unaligned(xv + k * inner) - m);
@@ -46,7 +41,7 @@ void softmax_contiguous(const float* xv, float* yv, int64_t axis) {
   int64_t k = 1;
   if (axis >= kW) {
     F mv = F::load_unaligned(xv);
-    for (k = kW; k + kW <= axis; k += kW) mv = fmax_lanes(mv, F::load_unaligned(xv + k));
+    for (k = kW; k + kW <= axis; k += kW) mv = simd::fmax_lanes<Arch>(mv, F::load_unaligned(xv + k));
     alignas(64) float lanes[64];
     mv.store_aligned(lanes);
     m = lanes[0];
