@@ -114,6 +114,38 @@ inline bool spans_at_most_one(const fv& o, float c) {
   return !(below && above) && xsimd::all(xsimd::abs(o - fv(c)) <= fv(1.0f));
 }
 
+// Bilinear weights of one vector of samples (a00 a01 / a10 a11 of the scalar code).
+struct TapWeights {
+  fv a00, a01, a10, a11;
+};
+
+// One plane's sample from the 2x2 taps at ra (row) and ra + stride, the same for every lane.
+inline fv taps_2x2(const float* ra, ptrdiff_t stride, const TapWeights& t) {
+  const float* rb = ra + stride;
+  return t.a00 * ld(ra) + t.a01 * ld(ra + 1) + t.a10 * ld(rb) + t.a11 * ld(rb + 1);
+}
+
+// One plane's sample from a 3x3 block at ra: each lane's 2x2 taps start one column right where
+// sx is set and one row down where sy is set (rows ra, +stride and, with three_rows, +2 stride).
+inline fv taps_3x3(const float* ra, ptrdiff_t stride, const xsimd::batch_bool<float, Arch>& sx,
+                   const xsimd::batch_bool<float, Arch>& sy, bool three_rows, const TapWeights& t) {
+  const float* rb = ra + stride;
+  const fv a0 = ld(ra), a1 = ld(ra + 1), a2 = ld(ra + 2);
+  const fv b0 = ld(rb), b1 = ld(rb + 1), b2 = ld(rb + 2);
+  const fv ta0 = xsimd::select(sx, a1, a0), ta1 = xsimd::select(sx, a2, a1);
+  const fv tb0 = xsimd::select(sx, b1, b0), tb1 = xsimd::select(sx, b2, b1);
+  fv tc0 = tb0, tc1 = tb1;
+  if (three_rows) {
+    const float* rc = rb + stride;
+    const fv c0 = ld(rc), c1 = ld(rc + 1), c2 = ld(rc + 2);
+    tc0 = xsimd::select(sx, c1, c0);
+    tc1 = xsimd::select(sx, c2, c1);
+  }
+  const fv v00 = xsimd::select(sy, tb0, ta0), v01 = xsimd::select(sy, tb1, ta1);
+  const fv v10 = xsimd::select(sy, tc0, tb0), v11 = xsimd::select(sy, tc1, tb1);
+  return t.a00 * v00 + t.a01 * v01 + t.a10 * v10 + t.a11 * v11;
+}
+
 void update_matrices(const FlowMatricesRow& a) {
   const int w = a.width;
   // Attenuation: one value per row away from the side borders; per lane (from the scalar
@@ -126,6 +158,7 @@ void update_matrices(const FlowMatricesRow& a) {
   const iv wm1(w - 1), hm1(a.height - 1), zero(0), stride(static_cast<int32_t>(a.r1_stride));
   const fv one(1.0f), half(0.5f), quarter(0.25f), fzero(0.0f), fy_row(static_cast<float>(a.y));
   const fv fwm1(static_cast<float>(w - 1)), fhm1(static_cast<float>(a.height - 1));
+  const bool rows_inside = a.y >= 1 && a.y + 2 <= a.height;  // rows y-1 .. y+1 exist
   int x = 0;
   for (; x + kL <= w; x += kL) {
     fv scale(row_scale);
@@ -140,72 +173,73 @@ void update_matrices(const FlowMatricesRow& a) {
     fx = fx - xsimd::batch_cast<float>(x1);
     fy = fy - xsimd::batch_cast<float>(y1);
     const auto inside = (flx >= fzero) && (flx < fwm1) && (fly >= fzero) && (fly < fhm1);
-    const fv a00 = (one - fx) * (one - fy), a01 = fx * (one - fy), a10 = (one - fx) * fy, a11 = fx * fy;
+    const TapWeights wt{(one - fx) * (one - fy), fx * (one - fy), (one - fx) * fy, fx * fy};
     fv r[5];
-    // Integer displacements (floor(dx), floor(dy)) of the lanes, relative to lane 0's (c):
-    //  * all equal (smooth flow: many vectors) — each lane's 2x2 taps are four contiguous loads;
-    //  * spanning at most 1 px per axis (every lane in {c-1, c} or {c, c+1}; flow near 0 with
-    //    noise: most vectors) — the taps of all lanes lie in a 3x3 block of contiguous loads,
-    //    picked per lane by selects;
-    //  * otherwise gathered.
+    // Integer displacements of the lanes' taps from their own pixel, (floor(x + dx) - x,
+    // floor(y + dy) - y):
+    //  * all in {-1, 0} on both axes (flow within a pixel, as on real frames once it is small:
+    //    most vectors) — the taps lie in rows y-1 .. y+1 and columns x-1 .. x+kL, known without
+    //    any scalar work: four contiguous loads per plane when every lane has the same
+    //    displacement, else the 3x3 block picked per lane by selects;
+    //  * otherwise relative to lane 0's (c): all equal (smooth flow) — four contiguous loads;
+    //    spanning at most 1 px per axis (every lane in {c-1, c} or {c, c+1}) — the 3x3 block
+    //    around c; else gathered.
+    // The first case is tested first and without branches on lane 0's side of the floor: with
+    // flow near 0 that side is a coin flip, and each branch on it was mispredicted half the
+    // time (a third of the matrix update's time on real frames).
     // Every path reads the same four values per lane as the scalar code. Lanes outside the
     // image discard their taps (the selects below), so the contiguous paths only need their
     // block of loads to stay within rows [0, h) and columns [-1, w] (a column past a row's end
     // is the neighbouring row or the plane's padding). Tested in float: the offsets may be huge.
     const fv ox = flx - xsimd::batch_cast<float>(lanes + iv(x)), oy = fly - fy_row;
-    const float cx = ox.get(0), cy = oy.get(0);
-    const auto block_fits = [&](float top, int rows, float left, int cols) {
-      const float t = static_cast<float>(a.y) + top, l = static_cast<float>(x) + left;
-      return t >= 0.0f && t + static_cast<float>(rows) <= static_cast<float>(a.height) && l >= -1.0f &&
-             l + static_cast<float>(cols) <= static_cast<float>(w + 1);
-    };
-    if (xsimd::none(inside)) {
+    const auto near = (ox >= fv(-1.0f)) && (ox <= fzero) && (oy >= fv(-1.0f)) && (oy <= fzero);
+    if (rows_inside && xsimd::all(near)) {
+      const auto sx = ox == fzero, sy = oy == fzero;  // lane takes column x / row y (not x-1 / y-1)
+      const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) - 1) * a.r1_stride + x - 1;
+      if ((xsimd::all(sx) | xsimd::none(sx)) & (xsimd::all(sy) | xsimd::none(sy))) {  // one test, no short circuit
+        const ptrdiff_t o = base + (xsimd::any(sy) ? a.r1_stride : 0) + (xsimd::any(sx) ? 1 : 0);
+        for (int p = 0; p < 5; ++p) r[p] = taps_2x2(a.r1[p] + o, a.r1_stride, wt);
+      } else {
+        // Three rows even where every lane takes the same two: a branch on it cost more than
+        // the row it saves.
+        for (int p = 0; p < 5; ++p) r[p] = taps_3x3(a.r1[p] + base, a.r1_stride, sx, sy, true, wt);
+      }
+    } else if (xsimd::none(inside)) {
       for (int p = 0; p < 5; ++p) r[p] = fzero;
-    } else if (xsimd::all((ox == fv(cx)) && (oy == fv(cy))) && block_fits(cy, 2, cx, kL + 1)) {
-      const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) + static_cast<ptrdiff_t>(cy)) * a.r1_stride + x +
-                             static_cast<ptrdiff_t>(cx);
-      for (int p = 0; p < 5; ++p) {
-        const float* ra = a.r1[p] + base;
-        const float* rb = ra + a.r1_stride;
-        r[p] = a00 * ld(ra) + a01 * ld(ra + 1) + a10 * ld(rb) + a11 * ld(rb + 1);
-      }
-    } else if (spans_at_most_one(ox, cx) && spans_at_most_one(oy, cy) &&
-               block_fits(xsimd::any(oy < fv(cy)) ? cy - 1.0f : cy, xsimd::any(oy != fv(cy)) ? 3 : 2,
-                          xsimd::any(ox < fv(cx)) ? cx - 1.0f : cx, kL + 2)) {
-      const float min_x = xsimd::any(ox < fv(cx)) ? cx - 1.0f : cx, min_y = xsimd::any(oy < fv(cy)) ? cy - 1.0f : cy;
-      const auto sx = ox > fv(min_x);  // lane takes column +1
-      const auto sy = oy > fv(min_y);  // lane takes row +1
-      const bool three_rows = xsimd::any(sy);  // some lane at min_y (lane 0 or below it), some at +1
-      const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) + static_cast<ptrdiff_t>(min_y)) * a.r1_stride +
-                             x + static_cast<ptrdiff_t>(min_x);
-      for (int p = 0; p < 5; ++p) {
-        const float* ra = a.r1[p] + base;
-        const float* rb = ra + a.r1_stride;
-        const fv a0 = ld(ra), a1 = ld(ra + 1), a2 = ld(ra + 2);
-        const fv b0 = ld(rb), b1 = ld(rb + 1), b2 = ld(rb + 2);
-        const fv ta0 = xsimd::select(sx, a1, a0), ta1 = xsimd::select(sx, a2, a1);
-        const fv tb0 = xsimd::select(sx, b1, b0), tb1 = xsimd::select(sx, b2, b1);
-        fv tc0 = tb0, tc1 = tb1;
-        if (three_rows) {
-          const float* rc = rb + a.r1_stride;
-          const fv c0 = ld(rc), c1 = ld(rc + 1), c2 = ld(rc + 2);
-          tc0 = xsimd::select(sx, c1, c0);
-          tc1 = xsimd::select(sx, c2, c1);
-        }
-        const fv v00 = xsimd::select(sy, tb0, ta0), v01 = xsimd::select(sy, tb1, ta1);
-        const fv v10 = xsimd::select(sy, tc0, tb0), v11 = xsimd::select(sy, tc1, tb1);
-        r[p] = a00 * v00 + a01 * v01 + a10 * v10 + a11 * v11;
-      }
     } else {
-      // The inside test on the ints picks a safe gather index; out-of-range floors saturate
-      // to INT_MIN in the conversion, so it agrees with the test on the floats.
-      const auto inside_i = (x1 >= zero) && (x1 < wm1) && (y1 >= zero) && (y1 < hm1);
-      const iv o = xsimd::select(inside_i, y1 * stride + x1, zero);
-      for (int p = 0; p < 5; ++p) {
-        const float* b = a.r1[p];
-        const fv v00 = simd::gather_f32<Arch>(b, o), v01 = simd::gather_f32<Arch>(b + 1, o);
-        const fv v10 = simd::gather_f32<Arch>(b + a.r1_stride, o), v11 = simd::gather_f32<Arch>(b + a.r1_stride + 1, o);
-        r[p] = a00 * v00 + a01 * v01 + a10 * v10 + a11 * v11;
+      const float cx = ox.get(0), cy = oy.get(0);
+      const auto block_fits = [&](float top, int rows, float left, int cols) {
+        const float t = static_cast<float>(a.y) + top, l = static_cast<float>(x) + left;
+        return t >= 0.0f && t + static_cast<float>(rows) <= static_cast<float>(a.height) && l >= -1.0f &&
+               l + static_cast<float>(cols) <= static_cast<float>(w + 1);
+      };
+      if (xsimd::all((ox == fv(cx)) && (oy == fv(cy))) && block_fits(cy, 2, cx, kL + 1)) {
+        const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) + static_cast<ptrdiff_t>(cy)) * a.r1_stride + x +
+                               static_cast<ptrdiff_t>(cx);
+        for (int p = 0; p < 5; ++p) r[p] = taps_2x2(a.r1[p] + base, a.r1_stride, wt);
+      } else if (spans_at_most_one(ox, cx) && spans_at_most_one(oy, cy) &&
+                 block_fits(xsimd::any(oy < fv(cy)) ? cy - 1.0f : cy, xsimd::any(oy != fv(cy)) ? 3 : 2,
+                            xsimd::any(ox < fv(cx)) ? cx - 1.0f : cx, kL + 2)) {
+        const float min_x = xsimd::any(ox < fv(cx)) ? cx - 1.0f : cx;
+        const float min_y = xsimd::any(oy < fv(cy)) ? cy - 1.0f : cy;
+        const auto sx = ox > fv(min_x);          // lane takes column +1
+        const auto sy = oy > fv(min_y);          // lane takes row +1
+        const bool three_rows = xsimd::any(sy);  // some lane at min_y (lane 0 or below it), some at +1
+        const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) + static_cast<ptrdiff_t>(min_y)) * a.r1_stride + x +
+                               static_cast<ptrdiff_t>(min_x);
+        for (int p = 0; p < 5; ++p) r[p] = taps_3x3(a.r1[p] + base, a.r1_stride, sx, sy, three_rows, wt);
+      } else {
+        // The inside test on the ints picks a safe gather index; out-of-range floors saturate
+        // to INT_MIN in the conversion, so it agrees with the test on the floats.
+        const auto inside_i = (x1 >= zero) && (x1 < wm1) && (y1 >= zero) && (y1 < hm1);
+        const iv o = xsimd::select(inside_i, y1 * stride + x1, zero);
+        for (int p = 0; p < 5; ++p) {
+          const float* b = a.r1[p];
+          const fv v00 = simd::gather_f32<Arch>(b, o), v01 = simd::gather_f32<Arch>(b + 1, o);
+          const fv v10 = simd::gather_f32<Arch>(b + a.r1_stride, o);
+          const fv v11 = simd::gather_f32<Arch>(b + a.r1_stride + 1, o);
+          r[p] = wt.a00 * v00 + wt.a01 * v01 + wt.a10 * v10 + wt.a11 * v11;
+        }
       }
     }
     const fv q2 = ld(a.r0[2] + x), q3 = ld(a.r0[3] + x), q4 = ld(a.r0[4] + x);
