@@ -2,6 +2,7 @@
 #include "kernels/flow/farneback.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -254,64 +255,62 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   const int threads = pool_ ? pool_->threads() : 1;
   const bool one_chunk = threads == 1 || h < 2 * threads;
   const double scale = 1.0 / (winsize * winsize);
-  // OpenCV's running float64 box sums over rows [0, y1), solving rows [y0, y1). `mrow(p, q)`
-  // gives matrix row q of plane p (q within the image), made available in increasing q.
-  // Solved rows go in batches of up to kBoxSolveRows: slot j of s.vsum holds the vertical
-  // sums of the batch's row j (each row slides from the previous row's slot), and one
-  // box_solve_rows_f64 call solves the batch (SIMD variants run its rows in vector lanes).
-  const auto sweep = [&](int y0, int y1, Scratch& s, const auto& mrow) {
-    const int ext = w + 2 * (m + 1);
-    for (int p = 0; p < 5; ++p) grow(&s.vsum[p], kBoxSolveRows * ext);
-    grow(&s.box_scratch, static_cast<int>(box_solve_scratch(w, m)));
-    const auto slot = [&](int p, int j) { return s.vsum[p].data() + static_cast<ptrdiff_t>(j) * ext + (m + 1); };
-    double* cur[5];  // the last row's sums
-    for (int p = 0; p < 5; ++p) cur[p] = slot(p, 0);
-    grow(&s.ptrs, 5 * std::max(m, 1));
+  // OpenCV's running float64 box sums. `mrow(p, q)` gives matrix row q of plane p (q within
+  // the image). vsum_start makes the vertical sums before row 0 of columns [c0, c0 + n);
+  // slide_rows slides them over rows [y0, y1) (only the vertical sums); solve_rows slides and
+  // solves rows [y0, y1) from the sums before y0 in cur (updated), in batches of up to
+  // kBoxSolveRows to one box_rows_f64 call (SIMD variants run its rows in vector lanes).
+  // Matrix rows are asked for in increasing q.
+  const auto vsum_start = [&](double* const cur[5], int c0, int n, Scratch& s, const auto& mrow) {
+    if (m == 0) {
+      for (int p = 0; p < 5; ++p) std::fill(cur[p], cur[p] + n, 0.0);
+      return;
+    }
+    grow(&s.ptrs, 5 * m);
     for (int p = 0; p < 5; ++p)
-      for (int k = 0; k < m; ++k) s.ptrs[static_cast<size_t>(p * m + k)] = mrow(p, std::min(k, h - 1));
-    if (m > 0) t_->vsum_init_f64(cur, s.ptrs.data(), m, w);
-    else
-      for (int p = 0; p < 5; ++p) std::fill(cur[p], cur[p] + w, 0.0);
-    const double* batch[5 * kBoxSolveRows];
-    float* bu[kBoxSolveRows];
-    float* bv[kBoxSolveRows];
-    int filled = 0;
-    for (int y = 0; y < y1; ++y) {
+      for (int k = 0; k < m; ++k) s.ptrs[static_cast<size_t>(p * m + k)] = mrow(p, std::min(k, h - 1)) + c0;
+    t_->vsum_init_f64(cur, s.ptrs.data(), m, n);
+  };
+  const auto slide_rows = [&](double* const cur[5], int c0, int n, int y0, int y1, const auto& mrow) {
+    const double* const src[5] = {cur[0], cur[1], cur[2], cur[3], cur[4]};
+    for (int y = y0; y < y1; ++y) {
       const float* add[5];
       const float* sub[5];
-      double* next[5];
       for (int p = 0; p < 5; ++p) {
-        add[p] = mrow(p, std::min(y + m, h - 1));
-        sub[p] = mrow(p, std::max(y - m - 1, 0));
-        next[p] = slot(p, filled);  // rows before y0 slide in place in slot 0
+        add[p] = mrow(p, std::min(y + m, h - 1)) + c0;
+        sub[p] = mrow(p, std::max(y - m - 1, 0)) + c0;
       }
-      const double* const src[5] = {cur[0], cur[1], cur[2], cur[3], cur[4]};
-      t_->vsum_slide_f64(next, src, add, sub, w);
-      std::copy(next, next + 5, cur);
-      if (y < y0) continue;
-      for (int p = 0; p < 5; ++p) {
-        double* vs = cur[p];
-        for (int i = 1; i <= m + 1; ++i) {
-          vs[-i] = vs[0];
-          vs[w - 1 + i] = vs[w - 1];
+      t_->vsum_slide_f64(cur, src, add, sub, n);
+    }
+  };
+  const auto solve_rows = [&](double* const cur[5], int y0, int y1, Scratch& s, const auto& mrow) {
+    grow(&s.box_scratch, static_cast<int>(box_rows_scratch(w, m)));
+    const float* add[5 * kBoxSolveRows];
+    const float* sub[5 * kBoxSolveRows];
+    float* bu[kBoxSolveRows];
+    float* bv[kBoxSolveRows];
+    for (int yb = y0; yb < y1; yb += kBoxSolveRows) {
+      const int rows = std::min(kBoxSolveRows, y1 - yb);
+      for (int j = 0; j < rows; ++j) {
+        const int y = yb + j;
+        for (int p = 0; p < 5; ++p) {
+          add[p * rows + j] = mrow(p, std::min(y + m, h - 1));
+          sub[p * rows + j] = mrow(p, std::max(y - m - 1, 0));
         }
+        bu[j] = u_.row(y);
+        bv[j] = v_.row(y);
       }
-      bu[filled] = u_.row(y);
-      bv[filled] = v_.row(y);
-      ++filled;
-      if (filled < kBoxSolveRows && y + 1 < y1) continue;
-      for (int p = 0; p < 5; ++p)
-        for (int j = 0; j < filled; ++j) batch[p * filled + j] = slot(p, j);
-      t_->box_solve_rows_f64(batch, filled, m, scale, bu, bv, w, s.box_scratch.data());
-      filled = 0;
+      t_->box_rows_f64(cur, add, sub, rows, m, scale, bu, bv, w, s.box_scratch.data());
     }
   };
   if (one_chunk) {
-    // One sweep: matrix rows are made into a ring of the 2m + 2 rows the sums still need,
-    // never stored as planes (the same values, so the same bits as the planes path).
+    // One sweep: matrix rows are made into a ring of the rows a batch of sums still needs
+    // (2m + 1 around each of its rows), never stored as planes (the same values, so the same
+    // bits as the planes path). A batch's rows are computed before it is solved, so its new
+    // flow rows overwrite only flow rows whose matrices are made.
     if (scratch_.empty()) scratch_.resize(1);
     Scratch& s = scratch_[0];
-    const int ring_rows = 2 * m + 2;
+    const int ring_rows = 2 * m + 1 + kBoxSolveRows;
     for (auto& r : s.ring) grow(&r, ring_rows * w);
     int next_row = 0;
     const auto ring = [&](int p, int q) -> const float* {
@@ -322,7 +321,11 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
       }
       return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w;
     };
-    sweep(0, h, s, ring);
+    for (int p = 0; p < 5; ++p) grow(&s.vsum[p], w);
+    double* const cur[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(),
+                            s.vsum[4].data()};
+    vsum_start(cur, 0, w, s, ring);
+    solve_rows(cur, 0, h, s, ring);
     return;
   }
   for (int p = 0; p < 5; ++p) m_[p].resize(w, h);
@@ -334,30 +337,47 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     }
   });
   const auto planes = [&](int p, int q) -> const float* { return m_[p].row(q); };
-  const auto chunk = [&](int y0, int y1, Scratch& s) { sweep(y0, y1, s, planes); };
-  // Later chunks also replay the vertical sums above them, so they get fewer rows: with a
-  // replayed row costing kReplay of a solved one, chunk i ends where the work before it
-  // (its rows plus its replay) reaches (i + 1) / threads of the total.
-  constexpr double kReplay = 0.25;
+  // Chunks of equal rows. Chunk t's sums start from the vertical sums before its first row,
+  // which every column makes on its own: a pass split over columns slides them from row 0 to
+  // the last chunk's start, keeping a copy at each chunk's start (the same operations as one
+  // sweep from row 0, so the same bits), then every chunk solves its rows from its copy.
   std::vector<int>& bounds = chunk_bounds_;
-  bounds.assign(static_cast<size_t>(threads + 1), h);
-  bounds[0] = 0;
-  double lo = 0, hi = static_cast<double>(h) * (1 + kReplay);
-  for (int step = 0; step < 50; ++step) {  // bisect the per-thread work so the last chunk ends at h
-    const double work = 0.5 * (lo + hi);
-    double b = 0;
-    for (int t = 0; t < threads; ++t) b += (work - b * kReplay);
-    (b < h ? lo : hi) = work;
-  }
-  double b = 0;
-  for (int t = 1; t < threads; ++t) {
-    b += (lo - b * kReplay);
-    bounds[static_cast<size_t>(t)] = std::min(h, static_cast<int>(b));
-  }
+  bounds.resize(static_cast<size_t>(threads + 1));
+  for (int t = 0; t <= threads; ++t) bounds[static_cast<size_t>(t)] = h * t / threads;
+  const size_t plane_sums = static_cast<size_t>(w);
+  if (chunk_sums_.size() < static_cast<size_t>(threads) * 5 * plane_sums)
+    chunk_sums_.resize(static_cast<size_t>(threads) * 5 * plane_sums);
+  const auto sums_of = [&](int t, int c0) {
+    std::array<double*, 5> c;
+    for (int p = 0; p < 5; ++p)
+      c[static_cast<size_t>(p)] = chunk_sums_.data() + (static_cast<size_t>(t) * 5 + p) * plane_sums + c0;
+    return c;
+  };
   if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
-  const auto run = [&](size_t cb, size_t ce, int t) {
-    for (size_t c = cb; c < ce; ++c)
-      chunk(bounds[c], bounds[c + 1], scratch_[static_cast<size_t>(t)]);
+  constexpr int kColumnBlock = 16;  // column split at whole vectors
+  const int blocks = (w + kColumnBlock - 1) / kColumnBlock;
+  pool_->parallel_for(static_cast<size_t>(blocks), [&](size_t bb, size_t be, int ti) {
+    const int c0 = static_cast<int>(bb) * kColumnBlock, n = std::min(w, static_cast<int>(be) * kColumnBlock) - c0;
+    if (n <= 0) return;
+    const auto first = sums_of(0, c0);
+    vsum_start(first.data(), c0, n, scratch_[static_cast<size_t>(ti)], planes);
+    for (int t = 1; t < threads; ++t) {
+      const auto prev = sums_of(t - 1, c0), cur = sums_of(t, c0);
+      for (int p = 0; p < 5; ++p) std::copy(prev[static_cast<size_t>(p)], prev[static_cast<size_t>(p)] + n, cur[static_cast<size_t>(p)]);
+      slide_rows(cur.data(), c0, n, bounds[static_cast<size_t>(t - 1)], bounds[static_cast<size_t>(t)], planes);
+    }
+  });
+  const auto run = [&](size_t cb, size_t ce, int ti) {
+    for (size_t c = cb; c < ce; ++c) {
+      const int t = static_cast<int>(c);
+      Scratch& s = scratch_[static_cast<size_t>(ti)];
+      for (int p = 0; p < 5; ++p) grow(&s.vsum[p], w);
+      const auto start = sums_of(t, 0);
+      double* const cur[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(),
+                              s.vsum[4].data()};
+      for (int p = 0; p < 5; ++p) std::copy(start[static_cast<size_t>(p)], start[static_cast<size_t>(p)] + w, cur[p]);
+      solve_rows(cur, bounds[c], bounds[c + 1], s, planes);
+    }
   };
   pool_->parallel_for(static_cast<size_t>(threads), run);
 }

@@ -83,9 +83,8 @@ class FarnebackFlow {
   struct Scratch {
     std::vector<float> a, b, c, d, ext[5];
     std::vector<float> ring[5];  // motion-matrix rows of the fused iteration sweep
-    std::vector<double> vsum[5]; // running vertical sums of the OpenCV-compatible box, one
-                                 // slot per row of a solve batch
-    std::vector<double> box_scratch;  // box_solve_rows_f64's transposed columns
+    std::vector<double> vsum[5];      // running vertical sums of the OpenCV-compatible box
+    std::vector<double> box_scratch;  // box_rows_f64's transposed columns
     std::vector<const float*> ptrs;
   };
 
@@ -133,7 +132,8 @@ class FarnebackFlow {
   Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
   Plane nu_, nv_;          // the flow an iteration writes
   Plane m_[5];             // motion matrices (OpenCV-compatible box only)
-  std::vector<int> chunk_bounds_;  // its row split across threads
+  std::vector<int> chunk_bounds_;      // its row split across threads
+  std::vector<double> chunk_sums_;     // the vertical sums before each chunk's first row
   std::vector<Level> levels_;  // [0] full resolution ... [back] coarsest
   double level_key_[6] = {-1, -1, -1, -1, -1, -1};
   std::vector<float> window_;  // Gaussian window weights (gaussian_window only)

@@ -54,7 +54,7 @@ const FarnebackRowTable& farneback_rows_reference() {
   static const FarnebackRowTable table{&sym_vertical,    &sym_horizontal, &poly_vertical, &poly_horizontal,
                                        &update_matrices, &box_vertical,   &box_slide,
                                        &window_solve,    &vsum_init_f64,  &vsum_slide_f64,
-                                       &fs::box_solve_rows_f64, &resample_row,
+                                       &fs::box_rows_f64, &resample_row,
                                        &blend_rows,      &minmax,
                                        &scale_to_u8};
   return table;

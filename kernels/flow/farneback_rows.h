@@ -4,6 +4,7 @@
 // order of operations (plain multiply and add, no contraction), so all ISAs give the same bits.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -59,14 +60,17 @@ struct FarnebackRowTable {
   void (*vsum_init_f64)(double* const vsum[5], const float* const* rows, int m, int n);
   void (*vsum_slide_f64)(double* const dst[5], const double* const src[5], const float* const add[5],
                          const float* const sub[5], int n);
-  // Then, for `rows` image rows at once (1..kBoxSolveRows), the horizontal running sums and
-  // the float64 2x2 solve: vsum[p * rows + j] is row j's vertical sum of plane p, holding
-  // m + 1 replicated values beyond both ends; writes the flow rows u[j], v[j]. Row by row
-  // the operations and their order are box_hsum_f64's and solve_f64's (farneback_scalar);
-  // SIMD variants run rows in vector lanes through transposed tiles, since a running sum is
-  // sequential along x. `scratch` holds box_solve_scratch(n, m) doubles.
-  void (*box_solve_rows_f64)(const double* const* vsum, int rows, int m, double scale, float* const* u,
-                             float* const* v, int n, double* scratch);
+  // Then `rows` image rows at once (1..kBoxSolveRows): vsum[p] (n values) holds the vertical
+  // sums of the row before the first and ends holding the last row's. Row j slides them as
+  // vsum_slide_f64 does, with add[p * rows + j] and sub[p * rows + j], then takes the
+  // horizontal running sums (m + 1 replicated values beyond both ends) and the float64 2x2
+  // solve into u[j], v[j]: row by row vsum_slide_f64's, box_hsum_f64's and solve_f64's
+  // operations in their order (farneback_scalar). SIMD variants run rows in vector lanes
+  // through transposed tiles, since a running sum is sequential along x, and keep the sums
+  // of a few columns at a time in an L1-sized ring. `scratch` holds box_rows_scratch(n, m)
+  // doubles.
+  void (*box_rows_f64)(double* const vsum[5], const float* const* add, const float* const* sub, int rows, int m,
+                       double scale, float* const* u, float* const* v, int n, double* scratch);
   // Bilinear resampling along a row (cv::resize's INTER_LINEAR taps, kernels/common/linear_taps.h):
   // out[x] = src[i] where frac[x] == 0, else src[i] * (1 - f) + src[i + 1] * f, i = index[x].
   // SIMD variants read src[i + 1] even where f == 0 (then discarded): src[i + 1] must be readable.
@@ -81,9 +85,18 @@ struct FarnebackRowTable {
   void (*scale_to_u8)(const float* src, uint8_t* dst, int n, float a, float b);
 };
 
-constexpr int kBoxSolveRows = 8;  // most rows one box_solve_rows_f64 call takes
-inline size_t box_solve_scratch(int n, int m) {
-  return static_cast<size_t>(5 * (n + 2 * m + 2) + 2 * n) * kBoxSolveRows;
+constexpr int kBoxSolveRows = 8;  // most rows one box_rows_f64 call takes
+// Columns of box_rows_f64's SIMD ring (a power of two holding the 2m + 2 columns of a window
+// plus two tiles of 16 being made).
+inline int box_ring_columns(int m) {
+  int c = 16;
+  while (c < 2 * m + 2 + 32) c *= 2;
+  return c;
+}
+inline size_t box_rows_scratch(int n, int m) {
+  const size_t reference = static_cast<size_t>(5 * (n + 2 * m + 2) + 5 * n);
+  const size_t lanes = static_cast<size_t>(5 * box_ring_columns(m) + 2 * 16) * kBoxSolveRows;
+  return std::max(reference, lanes);
 }
 
 const FarnebackRowTable& farneback_rows_reference();
@@ -307,13 +320,29 @@ inline void solve_f64(const double* const g[5], double scale, float* u, float* v
   }
 }
 
-inline void box_solve_rows_f64(const double* const* vsum, int rows, int m, double scale, float* const* u,
-                               float* const* v, int n, double* scratch) {
+inline void box_rows_f64(double* const vsum[5], const float* const* add, const float* const* sub, int rows, int m,
+                         double scale, float* const* u, float* const* v, int n, double* scratch) {
+  const int ext = n + 2 * (m + 1);
+  double* e[5];
   double* g[5];
-  for (int p = 0; p < 5; ++p) g[p] = scratch + static_cast<ptrdiff_t>(p) * n;
+  for (int p = 0; p < 5; ++p) {
+    e[p] = scratch + static_cast<ptrdiff_t>(p) * ext + (m + 1);
+    g[p] = scratch + static_cast<ptrdiff_t>(5) * ext + static_cast<ptrdiff_t>(p) * n;
+  }
   for (int j = 0; j < rows; ++j) {
-    const double* const vs[5] = {vsum[j], vsum[rows + j], vsum[2 * rows + j], vsum[3 * rows + j], vsum[4 * rows + j]};
-    box_hsum_f64(vs, m, g, n);
+    const float* const a[5] = {add[j], add[rows + j], add[2 * rows + j], add[3 * rows + j], add[4 * rows + j]};
+    const float* const b[5] = {sub[j], sub[rows + j], sub[2 * rows + j], sub[3 * rows + j], sub[4 * rows + j]};
+    const double* const src[5] = {vsum[0], vsum[1], vsum[2], vsum[3], vsum[4]};
+    vsum_slide_f64(vsum, src, a, b, 0, n);
+    for (int p = 0; p < 5; ++p) {
+      std::copy(vsum[p], vsum[p] + n, e[p]);
+      for (int i = 1; i <= m + 1; ++i) {
+        e[p][-i] = e[p][0];
+        e[p][n - 1 + i] = e[p][n - 1];
+      }
+    }
+    const double* const ce[5] = {e[0], e[1], e[2], e[3], e[4]};
+    box_hsum_f64(ce, m, g, n);
     const double* const cg[5] = {g[0], g[1], g[2], g[3], g[4]};
     solve_f64(cg, scale, u[j], v[j], 0, n);
   }

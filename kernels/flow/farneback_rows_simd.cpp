@@ -346,34 +346,92 @@ void vsum_slide_f64(double* const dst[5], const double* const src[5], const floa
   fs::vsum_slide_f64(dst, src, add, sub, x, n);
 }
 
-// box_solve_rows_f64 for one group of kD rows, one row per float64 lane: the vertical sums
-// are transposed into columns (one vector per column, lane j = row j), the running sums and
-// the solve run on those vectors with each lane doing box_hsum_f64 / solve_f64's operations
-// in their order, and the flow columns are transposed back into rows.
-void box_solve_lanes(const double* const* vsum, int rows, int first, int m, double scale, float* const* u,
-                     float* const* v, int n, double* scratch) {
+// box_rows_f64 for one group of kD rows, one row per float64 lane. Columns are made kL at a
+// time: each plane's vertical sums slide down the kD rows (vectors along x, as
+// vsum_slide_f64), and the kD x kD tiles of the kD rows' sums are transposed into columns (one
+// vector per column, lane j = row j) in a ring of box_ring_columns(m) columns, a few KB that
+// stay in L1. The running sums and the solve follow one column behind another on those
+// vectors, each lane doing box_hsum_f64 / solve_f64's operations in their order, and every kL
+// solved columns are transposed back into the rows.
+void box_rows_lanes(double* const vsum[5], const float* const* add, const float* const* sub, int rows, int first,
+                    int m, double scale, float* const* u, float* const* v, int n, double* scratch) {
   using dv = xsimd::batch<double, Arch>;
   constexpr int kD = static_cast<int>(dv::size);
-  const int cols = n + 2 * (m + 1);  // extended columns, from -(m + 1)
+  const int ring = box_ring_columns(m), wrap = ring - 1;
   double* col[5];
-  for (int p = 0; p < 5; ++p) col[p] = scratch + static_cast<ptrdiff_t>(p) * cols * kD;
-  double* ucol = scratch + static_cast<ptrdiff_t>(5) * cols * kD;
-  double* vcol = ucol + static_cast<ptrdiff_t>(n) * kD;
-  for (int p = 0; p < 5; ++p) {
-    const double* src[kD];
-    for (int j = 0; j < kD; ++j) src[j] = vsum[p * rows + first + j] - (m + 1);
-    int c = 0;
-    for (; c + kD <= cols; c += kD) {
-      dv t[kD];
-      for (int j = 0; j < kD; ++j) t[j] = dv::load_unaligned(src[j] + c);
-      simd::transpose_square<Arch>(t);
-      for (int i = 0; i < kD; ++i) t[i].store_unaligned(col[p] + static_cast<ptrdiff_t>(c + i) * kD);
+  for (int p = 0; p < 5; ++p) col[p] = scratch + static_cast<ptrdiff_t>(p) * ring * kD;
+  double* ucol = scratch + static_cast<ptrdiff_t>(5) * ring * kD;  // kL solved columns
+  double* vcol = ucol + static_cast<ptrdiff_t>(kL) * kD;
+  const auto slot = [&](int p, int x) { return col[p] + static_cast<ptrdiff_t>(x & wrap) * kD; };
+  int made = 0;  // columns [0, made) are in the ring (the newest `ring` of them)
+  const auto make_columns = [&]() {
+    const int x0 = made;
+    if (x0 + kL <= n) {
+      for (int p = 0; p < 5; ++p) {
+        const float* const* ap = add + p * rows + first;
+        const float* const* sp = sub + p * rows + first;
+        dv lo = dv::load_unaligned(vsum[p] + x0), hi = dv::load_unaligned(vsum[p] + x0 + kD);
+        dv tl[kD], th[kD];
+        for (int j = 0; j < kD; ++j) {
+          // 2 kD rows per plane advance together here; with the matrices stored as planes (the
+          // multi-threaded sweep) they are too many streams for the hardware prefetcher.
+          __builtin_prefetch(ap[j] + x0 + 4 * kL);
+          __builtin_prefetch(sp[j] + x0 + 4 * kL);
+          dv a, b;
+          simd::to_double_halves<Arch>(ld(ap[j] + x0) - ld(sp[j] + x0), &a, &b);
+          lo = lo + a;
+          hi = hi + b;
+          tl[j] = lo;
+          th[j] = hi;
+        }
+        lo.store_unaligned(vsum[p] + x0);
+        hi.store_unaligned(vsum[p] + x0 + kD);
+        simd::transpose_square<Arch>(tl);
+        simd::transpose_square<Arch>(th);
+        for (int i = 0; i < kD; ++i) {
+          tl[i].store_unaligned(slot(p, x0 + i));
+          th[i].store_unaligned(slot(p, x0 + kD + i));
+        }
+      }
+      made = x0 + kL;
+      return;
     }
-    for (; c < cols; ++c)
-      for (int j = 0; j < kD; ++j) col[p][static_cast<ptrdiff_t>(c) * kD + j] = src[j][c];
-  }
-  // Column x of plane p (x in [-(m + 1), n + m + 1)).
-  const auto at = [&](int p, int x) { return dv::load_unaligned(col[p] + static_cast<ptrdiff_t>(x + m + 1) * kD); };
+    for (int p = 0; p < 5; ++p)  // the last columns of a row, one at a time
+      for (int x = x0; x < n; ++x) {
+        double s = vsum[p][x];
+        for (int j = 0; j < kD; ++j) {
+          s = s + static_cast<double>(add[p * rows + first + j][x] - sub[p * rows + first + j][x]);
+          slot(p, x)[j] = s;
+        }
+        vsum[p][x] = s;
+      }
+    made = n;
+  };
+  // Column x of plane p, x in [-(m + 1), n + m + 1): replicated beyond the row's ends.
+  const auto at = [&](int p, int x) {
+    const int c = std::min(std::max(x, 0), n - 1);
+    while (made <= c) make_columns();
+    return dv::load_unaligned(slot(p, c));
+  };
+  const auto flush = [&](int x0, int count) {  // solved columns [x0, x0 + count) into the rows
+    for (int pl = 0; pl < 2; ++pl) {
+      const double* fc = pl == 0 ? ucol : vcol;
+      float* const* out = pl == 0 ? u + first : v + first;
+      if (count == kL) {
+        dv lo[kD], hi[kD];
+        for (int i = 0; i < kD; ++i) {
+          lo[i] = dv::load_unaligned(fc + static_cast<ptrdiff_t>(i) * kD);
+          hi[i] = dv::load_unaligned(fc + static_cast<ptrdiff_t>(kD + i) * kD);
+        }
+        simd::transpose_square<Arch>(lo);
+        simd::transpose_square<Arch>(hi);
+        for (int j = 0; j < kD; ++j) simd::from_double_halves<Arch>(lo[j], hi[j]).store_unaligned(out[j] + x0);
+        continue;
+      }
+      for (int i = 0; i < count; ++i)
+        for (int j = 0; j < kD; ++j) out[j][x0 + i] = static_cast<float>(fc[static_cast<ptrdiff_t>(i) * kD + j]);
+    }
+  };
   dv run[5];
   const dv taps0(static_cast<double>(m + 2));
   for (int p = 0; p < 5; ++p) {
@@ -381,46 +439,52 @@ void box_solve_lanes(const double* const* vsum, int rows, int first, int m, doub
     for (int x = 1; x < m; ++x) run[p] = run[p] + at(p, x);
   }
   const dv s(scale), reg(1e-3), one(1.0);
-  for (int x = 0; x < n; ++x) {
-    for (int p = 0; p < 5; ++p) run[p] = run[p] + (at(p, x + m) - at(p, x - m - 1));
+  const auto solve = [&](int i) {  // the running sums' flow into solved column i
     const dv g11 = run[0] * s, g12 = run[1] * s, g22 = run[2] * s, h1 = run[3] * s, h2 = run[4] * s;
     const dv idet = one / (g11 * g22 - g12 * g12 + reg);
-    ((g11 * h2 - g12 * h1) * idet).store_unaligned(ucol + static_cast<ptrdiff_t>(x) * kD);
-    ((g22 * h1 - g12 * h2) * idet).store_unaligned(vcol + static_cast<ptrdiff_t>(x) * kD);
-  }
-  for (int pl = 0; pl < 2; ++pl) {
-    const double* fc = pl == 0 ? ucol : vcol;
-    float* const* out = pl == 0 ? u + first : v + first;
-    int x = 0;
-    for (; x + 2 * kD <= n; x += 2 * kD) {  // two tiles of columns make one float vector per row
-      dv lo[kD], hi[kD];
-      for (int i = 0; i < kD; ++i) {
-        lo[i] = dv::load_unaligned(fc + static_cast<ptrdiff_t>(x + i) * kD);
-        hi[i] = dv::load_unaligned(fc + static_cast<ptrdiff_t>(x + kD + i) * kD);
+    ((g11 * h2 - g12 * h1) * idet).store_unaligned(ucol + static_cast<ptrdiff_t>(i) * kD);
+    ((g22 * h1 - g12 * h2) * idet).store_unaligned(vcol + static_cast<ptrdiff_t>(i) * kD);
+  };
+  // Blocks of kL columns; the columns a block reads are made first, so blocks away from the
+  // row's ends read the ring directly (no clamping, no check per load: 17 % faster).
+  for (int xb = 0; xb < n; xb += kL) {
+    const int xe = std::min(n, xb + kL);
+    while (made < std::min(n, xe + m)) make_columns();
+    if (xb >= m + 1 && xe + m <= n) {
+      for (int x = xb; x < xe; ++x) {
+        for (int p = 0; p < 5; ++p)
+          run[p] = run[p] + (dv::load_unaligned(slot(p, x + m)) - dv::load_unaligned(slot(p, x - m - 1)));
+        solve(x - xb);
       }
-      simd::transpose_square<Arch>(lo);
-      simd::transpose_square<Arch>(hi);
-      for (int j = 0; j < kD; ++j) simd::from_double_halves<Arch>(lo[j], hi[j]).store_unaligned(out[j] + x);
+    } else {
+      for (int x = xb; x < xe; ++x) {
+        for (int p = 0; p < 5; ++p) run[p] = run[p] + (at(p, x + m) - at(p, x - m - 1));
+        solve(x - xb);
+      }
     }
-    for (; x < n; ++x)
-      for (int j = 0; j < kD; ++j) out[j][x] = static_cast<float>(fc[static_cast<ptrdiff_t>(x) * kD + j]);
+    if (xe - xb == kL) flush(xb, kL);
   }
+  if (n % kL != 0) flush(n - n % kL, n % kL);
 }
 
-void box_solve_rows_f64(const double* const* vsum, int rows, int m, double scale, float* const* u, float* const* v,
-                        int n, double* scratch) {
+void box_rows_f64(double* const vsum[5], const float* const* add, const float* const* sub, int rows, int m,
+                  double scale, float* const* u, float* const* v, int n, double* scratch) {
   constexpr int kD = static_cast<int>(xsimd::batch<double, Arch>::size);
   int first = 0;
   if constexpr (kD > 1) {
-    for (; first + kD <= rows; first += kD) box_solve_lanes(vsum, rows, first, m, scale, u, v, n, scratch);
+    for (; first + kD <= rows; first += kD) box_rows_lanes(vsum, add, sub, rows, first, m, scale, u, v, n, scratch);
   }
   if (first == rows) return;
   // Leftover rows, one at a time as the reference does them.
-  const double* rest[5 * kBoxSolveRows];
+  const float* ra[5 * kBoxSolveRows];
+  const float* rs[5 * kBoxSolveRows];
   const int left = rows - first;
   for (int p = 0; p < 5; ++p)
-    for (int j = 0; j < left; ++j) rest[p * left + j] = vsum[p * rows + first + j];
-  fs::box_solve_rows_f64(rest, left, m, scale, u + first, v + first, n, scratch);
+    for (int j = 0; j < left; ++j) {
+      ra[p * left + j] = add[p * rows + first + j];
+      rs[p * left + j] = sub[p * rows + first + j];
+    }
+  fs::box_rows_f64(vsum, ra, rs, left, m, scale, u + first, v + first, n, scratch);
 }
 
 void resample_row(const float* src, const int32_t* index, const float* frac, float* out, int n) {
@@ -481,7 +545,7 @@ const FarnebackRowTable* IRTRACK_ISA_FN(farneback_rows_table)() {
   static const FarnebackRowTable table{&sym_vertical,    &sym_horizontal, &poly_vertical, &poly_horizontal,
                                        &update_matrices, &box_vertical,   &box_slide,
                                        &window_solve,    &vsum_init_f64,  &vsum_slide_f64,
-                                       &box_solve_rows_f64, &resample_row,
+                                       &box_rows_f64, &resample_row,
                                        &blend_rows,      &minmax,
                                        &scale_to_u8};
   return &table;

@@ -127,66 +127,92 @@ TEST(FarnebackRows, WindowKernelsAndNormalisationMatchTheReferenceOnEveryIsa) {
   }
 }
 
-// Vertical sums of `rows` rows (5 planes each) extended by m + 1 replicated values, as the
-// flow sweep hands them to box_solve_rows_f64.
-struct SumRows {
-  std::vector<std::vector<double>> data;
-  std::vector<const double*> ptrs;
-  SumRows(std::mt19937* rng, int rows, int n, int m) {
+// The inputs of one box_rows_f64 call: the vertical sums before the batch (5 planes of n
+// doubles) and the matrix rows each batch row adds and subtracts (5 x rows each).
+struct BoxRowsInput {
+  std::vector<double> start;
+  std::vector<std::vector<float>> add, sub;
+  BoxRowsInput(std::mt19937* rng, int rows, int n) : start(static_cast<size_t>(5 * n)) {
     std::uniform_real_distribution<double> u(-2000.0, 2000.0);
+    std::uniform_real_distribution<float> d(-50.0f, 50.0f);
+    for (double& x : start) x = u(*rng);
     for (int i = 0; i < 5 * rows; ++i) {
-      std::vector<double> r(static_cast<size_t>(n + 2 * (m + 1)));
-      double* c = r.data() + m + 1;
-      for (int x = 0; x < n; ++x) c[x] = u(*rng);
-      for (int k = 1; k <= m + 1; ++k) {
-        c[-k] = c[0];
-        c[n - 1 + k] = c[n - 1];
+      std::vector<float> a(static_cast<size_t>(n)), b(static_cast<size_t>(n));
+      for (int x = 0; x < n; ++x) {
+        a[x] = d(*rng);
+        b[x] = d(*rng);
       }
-      data.push_back(std::move(r));
+      add.push_back(std::move(a));
+      sub.push_back(std::move(b));
     }
-    // Row 1's G planes all equal: a rank-deficient window (as on straight edges), where the
-    // solve divides by the 1e-3 regulariser alone.
-    if (rows > 1) data[static_cast<size_t>(rows + 1)] = data[static_cast<size_t>(2 * rows + 1)] = data[1];
-    for (auto& r : data) ptrs.push_back(r.data() + m + 1);
+    // Planes 0, 1 and 2 (G11, G12, G22) all equal: rank-deficient windows (as on straight
+    // edges), where the solve divides by the 1e-3 regulariser alone.
+    std::copy(start.begin(), start.begin() + n, start.begin() + n);
+    std::copy(start.begin(), start.begin() + n, start.begin() + 2 * n);
+    for (int j = 0; j < rows; ++j)
+      for (int p = 1; p < 3; ++p) {
+        add[static_cast<size_t>(p * rows + j)] = add[static_cast<size_t>(j)];
+        sub[static_cast<size_t>(p * rows + j)] = sub[static_cast<size_t>(j)];
+      }
   }
 };
 
-TEST(FarnebackRows, BoxSolveRowsMatchTheReferenceOnEveryIsa) {
+TEST(FarnebackRows, BoxRowsMatchTheReferenceOnEveryIsa) {
   std::mt19937 rng(13);
   for (int n : kLengths)
-    for (int m : {4, 2, 0})
+    for (int m : {4, 2, 0, 20})
       for (int rows : {1, 2, 3, 4, 5, 8}) {
-        SumRows in(&rng, rows, n, m);
-        std::vector<double> scratch(box_solve_scratch(n, m));
-        std::vector<std::vector<float>> want(2 * rows, std::vector<float>(n)), got = want;
-        std::vector<float*> wu, wv, gu, gv;
-        for (int j = 0; j < rows; ++j) {
-          wu.push_back(want[j].data());
-          wv.push_back(want[rows + j].data());
-          gu.push_back(got[j].data());
-          gv.push_back(got[rows + j].data());
+        const BoxRowsInput in(&rng, rows, n);
+        std::vector<const float*> add, sub;
+        for (int i = 0; i < 5 * rows; ++i) {
+          add.push_back(in.add[static_cast<size_t>(i)].data());
+          sub.push_back(in.sub[static_cast<size_t>(i)].data());
         }
+        std::vector<double> scratch(box_rows_scratch(n, m), -3.0);
         const double scale = 1.0 / ((2 * m + 1) * (2 * m + 1));
-        farneback_rows_reference().box_solve_rows_f64(in.ptrs.data(), rows, m, scale, wu.data(), wv.data(), n,
-                                                      scratch.data());
-        // The reference is OpenCV's running sum: the box sum with replicated borders, to rounding.
+        // Runs one variant from the start sums: the flow rows, then the final sums.
+        const auto run = [&](const FarnebackRowTable& t, std::vector<std::vector<float>>* flow, std::vector<double>* sums) {
+          *sums = in.start;
+          double* vs[5];
+          for (int p = 0; p < 5; ++p) vs[p] = sums->data() + static_cast<ptrdiff_t>(p) * n;
+          flow->assign(static_cast<size_t>(2 * rows), std::vector<float>(static_cast<size_t>(n), -7.0f));
+          std::vector<float*> u, v;
+          for (int j = 0; j < rows; ++j) {
+            u.push_back((*flow)[static_cast<size_t>(j)].data());
+            v.push_back((*flow)[static_cast<size_t>(rows + j)].data());
+          }
+          t.box_rows_f64(vs, add.data(), sub.data(), rows, m, scale, u.data(), v.data(), n, scratch.data());
+        };
+        std::vector<std::vector<float>> want, got;
+        std::vector<double> want_sums, got_sums;
+        run(farneback_rows_reference(), &want, &want_sums);
+        // The reference is OpenCV's running sums: the first row's box sums with replicated
+        // borders, to rounding, and the sums slid by every row's difference.
         if (m == 4 && n >= 3) {
           double g[5];
           for (int p = 0; p < 5; ++p) {
             g[p] = 0;
-            for (int j = -m; j <= m; ++j) g[p] += in.ptrs[p * rows][std::clamp(1 + j, 0, n - 1)];
+            for (int j = -m; j <= m; ++j) {
+              const int c = std::clamp(1 + j, 0, n - 1);
+              g[p] += in.start[static_cast<size_t>(p * n + c)] +
+                      static_cast<double>(add[static_cast<size_t>(p * rows)][c] - sub[static_cast<size_t>(p * rows)][c]);
+            }
             g[p] *= scale;
           }
           const double idet = 1.0 / (g[0] * g[2] - g[1] * g[1] + 1e-3);
           EXPECT_NEAR(want[0][1], (g[0] * g[4] - g[1] * g[3]) * idet, 1e-4 * (1 + std::fabs(want[0][1])));
+          double last = in.start[static_cast<size_t>(3 * n + 2)];
+          for (int j = 0; j < rows; ++j)
+            last += static_cast<double>(add[static_cast<size_t>(3 * rows + j)][2] - sub[static_cast<size_t>(3 * rows + j)][2]);
+          EXPECT_EQ(want_sums[static_cast<size_t>(3 * n + 2)], last);
         }
         for (Isa isa : available_isas()) {
-          for (auto& r : got) std::fill(r.begin(), r.end(), -7.0f);
-          farneback_rows_for(isa).box_solve_rows_f64(in.ptrs.data(), rows, m, scale, gu.data(), gv.data(), n,
-                                                     scratch.data());
+          run(farneback_rows_for(isa), &got, &got_sums);
+          ASSERT_EQ(0, std::memcmp(want_sums.data(), got_sums.data(), want_sums.size() * sizeof(double)))
+              << isa_name(isa) << " box_rows sums n=" << n << " m=" << m << " rows=" << rows;
           for (int j = 0; j < 2 * rows; ++j)
             ASSERT_TRUE(same_bits(want[j].data(), got[j].data(), n))
-                << isa_name(isa) << " box_solve_rows n=" << n << " m=" << m << " rows=" << rows << " out row " << j;
+                << isa_name(isa) << " box_rows n=" << n << " m=" << m << " rows=" << rows << " out row " << j;
         }
       }
 }
