@@ -26,6 +26,14 @@ bool spin_until(const Done& done, std::chrono::microseconds limit) {
 
 }  // namespace
 
+void wait_for_at_least(const std::atomic<int>& counter, int value) {
+  constexpr int kSpins = 4096;  // about a microsecond or two of pause instructions
+  for (int i = 0; counter.load(std::memory_order_acquire) < value; ++i) {
+    if (i < kSpins) cpu_relax();
+    else std::this_thread::yield();
+  }
+}
+
 ThreadPool::ThreadPool(int threads) {
   for (int i = 1; i < threads; ++i) workers_.emplace_back(&ThreadPool::worker, this, i);
 }

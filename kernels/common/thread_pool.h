@@ -63,6 +63,11 @@ class ThreadPool {
   std::atomic<bool> stop_{false};
 };
 
+// Inside a parallel_for whose threads hand work to each other: returns once counter >= value
+// (acquire). Spins briefly, then yields, since with more threads than cores a spinning waiter
+// would hold the core that the thread it waits for needs.
+void wait_for_at_least(const std::atomic<int>& counter, int value);
+
 // Chunk t of [0, n) split into `parts` contiguous pieces.
 inline void chunk_range(size_t n, int parts, int t, size_t* begin, size_t* end) {
   *begin = n * static_cast<size_t>(t) / static_cast<size_t>(parts);

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <string>
 
 #include "kernels/flow/farneback_setup.h"
@@ -253,133 +254,111 @@ void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
 void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   const int w = u_.w, h = u_.h;
   const int threads = pool_ ? pool_->threads() : 1;
-  const bool one_chunk = threads == 1 || h < 2 * threads;
   const double scale = 1.0 / (winsize * winsize);
-  // OpenCV's running float64 box sums. `mrow(p, q)` gives matrix row q of plane p (q within
-  // the image). vsum_start makes the vertical sums before row 0 of columns [c0, c0 + n);
-  // slide_rows slides them over rows [y0, y1) (only the vertical sums); solve_rows slides and
-  // solves rows [y0, y1) from the sums before y0 in cur (updated), in batches of up to
-  // kBoxSolveRows to one box_rows_f64 call (SIMD variants run its rows in vector lanes).
-  // Matrix rows are asked for in increasing q.
-  const auto vsum_start = [&](double* const cur[5], int c0, int n, Scratch& s, const auto& mrow) {
-    if (m == 0) {
-      for (int p = 0; p < 5; ++p) std::fill(cur[p], cur[p] + n, 0.0);
-      return;
-    }
-    grow(&s.ptrs, 5 * m);
-    for (int p = 0; p < 5; ++p)
-      for (int k = 0; k < m; ++k) s.ptrs[static_cast<size_t>(p * m + k)] = mrow(p, std::min(k, h - 1)) + c0;
-    t_->vsum_init_f64(cur, s.ptrs.data(), m, n);
+  if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
+  // OpenCV's running float64 box sums (FarnebackUpdateFlow_Blur), one sweep down the image in
+  // batches of kBoxSolveRows rows, each one box_rows_f64 call (SIMD variants run its rows in
+  // vector lanes). Matrix rows are made into a ring, never stored as planes: stage j makes
+  // the rows batch j reads first, (last_row(j - 1), last_row(j)], and the ring holds the
+  // 2m + 1 rows around two batches — the one being solved and the next one being made. A
+  // batch writes flow rows whose matrices are all made, so the new flow never reaches a
+  // matrix row (which reads only its own flow row).
+  Scratch& s = scratch_[0];
+  const int ring_rows = 2 * m + 2 + 2 * kBoxSolveRows;
+  for (auto& r : s.ring) grow(&r, ring_rows * w);
+  const auto ring = [&](int p, int q) -> const float* {
+    return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w;
   };
-  const auto slide_rows = [&](double* const cur[5], int c0, int n, int y0, int y1, const auto& mrow) {
-    const double* const src[5] = {cur[0], cur[1], cur[2], cur[3], cur[4]};
-    for (int y = y0; y < y1; ++y) {
-      const float* add[5];
-      const float* sub[5];
-      for (int p = 0; p < 5; ++p) {
-        add[p] = mrow(p, std::min(y + m, h - 1)) + c0;
-        sub[p] = mrow(p, std::max(y - m - 1, 0)) + c0;
+  const auto make_rows = [&](int q0, int q1) {
+    for (int q = q0; q < q1; ++q) {
+      float* out[5];
+      for (int p = 0; p < 5; ++p) out[p] = s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w;
+      update_matrix_row(q, out);
+    }
+  };
+  const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
+  const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
+  for (int p = 0; p < 5; ++p) grow(&s.vsum[p], w);
+  grow(&s.box_scratch, static_cast<int>(box_rows_scratch(w, m)));
+  double* const cur[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
+  const auto solve_batch = [&](int j) {
+    if (j == 0) {  // the vertical sums before row 0: matrix rows 0 .. m - 1 (made in stage 0)
+      if (m == 0) {
+        for (int p = 0; p < 5; ++p) std::fill(cur[p], cur[p] + w, 0.0);
+      } else {
+        grow(&s.ptrs, 5 * m);
+        for (int p = 0; p < 5; ++p)
+          for (int k = 0; k < m; ++k) s.ptrs[static_cast<size_t>(p * m + k)] = ring(p, std::min(k, h - 1));
+        t_->vsum_init_f64(cur, s.ptrs.data(), m, w);
       }
-      t_->vsum_slide_f64(cur, src, add, sub, n);
     }
-  };
-  const auto solve_rows = [&](double* const cur[5], int y0, int y1, Scratch& s, const auto& mrow) {
-    grow(&s.box_scratch, static_cast<int>(box_rows_scratch(w, m)));
+    const int y0 = j * kBoxSolveRows, rows = std::min(kBoxSolveRows, h - y0);
     const float* add[5 * kBoxSolveRows];
     const float* sub[5 * kBoxSolveRows];
     float* bu[kBoxSolveRows];
     float* bv[kBoxSolveRows];
-    for (int yb = y0; yb < y1; yb += kBoxSolveRows) {
-      const int rows = std::min(kBoxSolveRows, y1 - yb);
-      for (int j = 0; j < rows; ++j) {
-        const int y = yb + j;
-        for (int p = 0; p < 5; ++p) {
-          add[p * rows + j] = mrow(p, std::min(y + m, h - 1));
-          sub[p * rows + j] = mrow(p, std::max(y - m - 1, 0));
-        }
-        bu[j] = u_.row(y);
-        bv[j] = v_.row(y);
+    for (int i = 0; i < rows; ++i) {
+      const int y = y0 + i;
+      for (int p = 0; p < 5; ++p) {
+        add[p * rows + i] = ring(p, std::min(y + m, h - 1));
+        sub[p * rows + i] = ring(p, std::max(y - m - 1, 0));
       }
-      t_->box_rows_f64(cur, add, sub, rows, m, scale, bu, bv, w, s.box_scratch.data());
+      bu[i] = u_.row(y);
+      bv[i] = v_.row(y);
     }
+    t_->box_rows_f64(cur, add, sub, rows, m, scale, bu, bv, w, s.box_scratch.data());
   };
-  if (one_chunk) {
-    // One sweep: matrix rows are made into a ring of the rows a batch of sums still needs
-    // (2m + 1 around each of its rows), never stored as planes (the same values, so the same
-    // bits as the planes path). A batch's rows are computed before it is solved, so its new
-    // flow rows overwrite only flow rows whose matrices are made.
-    if (scratch_.empty()) scratch_.resize(1);
-    Scratch& s = scratch_[0];
-    const int ring_rows = 2 * m + 1 + kBoxSolveRows;
-    for (auto& r : s.ring) grow(&r, ring_rows * w);
-    int next_row = 0;
-    const auto ring = [&](int p, int q) -> const float* {
-      for (; next_row <= q; ++next_row) {
-        float* out[5];
-        for (int k = 0; k < 5; ++k) out[k] = s.ring[k].data() + static_cast<ptrdiff_t>(next_row % ring_rows) * w;
-        update_matrix_row(next_row, out);
-      }
-      return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w;
-    };
-    for (int p = 0; p < 5; ++p) grow(&s.vsum[p], w);
-    double* const cur[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(),
-                            s.vsum[4].data()};
-    vsum_start(cur, 0, w, s, ring);
-    solve_rows(cur, 0, h, s, ring);
+  if (threads == 1 || batches < 2) {
+    for (int j = 0; j < batches; ++j) {
+      make_rows(last_row(j - 1) + 1, last_row(j) + 1);
+      solve_batch(j);
+    }
     return;
   }
-  for (int p = 0; p < 5; ++p) m_[p].resize(w, h);
-  // Several chunks: the matrices as planes first, since every chunk's sums start at row 0.
-  parallel_rows(h, [&](int y0, int y1, Scratch&) {
-    for (int y = y0; y < y1; ++y) {
-      float* const out[5] = {m_[0].row(y), m_[1].row(y), m_[2].row(y), m_[3].row(y), m_[4].row(y)};
-      update_matrix_row(y, out);
+  // Several threads: a pipeline. Thread 0 solves batch j while the others make stage j + 1;
+  // thread 0 also makes the first rows of each stage, as many as balance its solving: a
+  // batch's box_rows_f64 costs about kBoxCostRows matrix rows (the two kernels' shares of a
+  // one-thread sweep's profile on real frames). The same rows and batches as one thread, in
+  // the same order per row and per batch, so the same bits.
+  constexpr double kBoxCostRows = 6.0;
+  const auto share = [&](int j, int t, int* q0, int* q1) {  // thread t's rows of stage j
+    const int lo = last_row(j - 1) + 1, n = last_row(j) + 1 - lo;
+    const double per_thread = (n + kBoxCostRows) / threads;
+    const int first = std::clamp(static_cast<int>(std::lround(per_thread - kBoxCostRows)), 0, n);
+    if (t == 0) {
+      *q0 = lo;
+      *q1 = lo + first;
+      return;
+    }
+    size_t b, e;
+    chunk_range(static_cast<size_t>(n - first), threads - 1, t - 1, &b, &e);
+    *q0 = lo + first + static_cast<int>(b);
+    *q1 = lo + first + static_cast<int>(e);
+  };
+  std::atomic<int> solved{0};  // batches solved
+  if (stage_made_size_ < threads) {
+    stage_made_.reset(new std::atomic<int>[static_cast<size_t>(threads)]);
+    stage_made_size_ = threads;
+  }
+  std::atomic<int>* made = stage_made_.get();  // stages each thread has made its rows of
+  for (int t = 0; t < threads; ++t) made[t].store(0, std::memory_order_relaxed);
+  pool_->parallel_for(static_cast<size_t>(threads), [&](size_t tb, size_t te, int) {
+    for (size_t tt = tb; tt < te; ++tt) {
+      const int t = static_cast<int>(tt);
+      for (int j = 0; j < batches; ++j) {
+        int q0, q1;
+        share(j, t, &q0, &q1);
+        // Stage j overwrites the ring rows batch j - 2 read: wait until it is solved.
+        if (t != 0) wait_for_at_least(solved, j - 1);
+        make_rows(q0, q1);
+        made[tt].store(j + 1, std::memory_order_release);
+        if (t != 0) continue;
+        for (int o = 1; o < threads; ++o) wait_for_at_least(made[static_cast<size_t>(o)], j + 1);
+        solve_batch(j);
+        solved.store(j + 1, std::memory_order_release);
+      }
     }
   });
-  const auto planes = [&](int p, int q) -> const float* { return m_[p].row(q); };
-  // Chunks of equal rows. Chunk t's sums start from the vertical sums before its first row,
-  // which every column makes on its own: a pass split over columns slides them from row 0 to
-  // the last chunk's start, keeping a copy at each chunk's start (the same operations as one
-  // sweep from row 0, so the same bits), then every chunk solves its rows from its copy.
-  std::vector<int>& bounds = chunk_bounds_;
-  bounds.resize(static_cast<size_t>(threads + 1));
-  for (int t = 0; t <= threads; ++t) bounds[static_cast<size_t>(t)] = h * t / threads;
-  const size_t plane_sums = static_cast<size_t>(w);
-  if (chunk_sums_.size() < static_cast<size_t>(threads) * 5 * plane_sums)
-    chunk_sums_.resize(static_cast<size_t>(threads) * 5 * plane_sums);
-  const auto sums_of = [&](int t, int c0) {
-    std::array<double*, 5> c;
-    for (int p = 0; p < 5; ++p)
-      c[static_cast<size_t>(p)] = chunk_sums_.data() + (static_cast<size_t>(t) * 5 + p) * plane_sums + c0;
-    return c;
-  };
-  if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
-  constexpr int kColumnBlock = 16;  // column split at whole vectors
-  const int blocks = (w + kColumnBlock - 1) / kColumnBlock;
-  pool_->parallel_for(static_cast<size_t>(blocks), [&](size_t bb, size_t be, int ti) {
-    const int c0 = static_cast<int>(bb) * kColumnBlock, n = std::min(w, static_cast<int>(be) * kColumnBlock) - c0;
-    if (n <= 0) return;
-    const auto first = sums_of(0, c0);
-    vsum_start(first.data(), c0, n, scratch_[static_cast<size_t>(ti)], planes);
-    for (int t = 1; t < threads; ++t) {
-      const auto prev = sums_of(t - 1, c0), cur = sums_of(t, c0);
-      for (int p = 0; p < 5; ++p) std::copy(prev[static_cast<size_t>(p)], prev[static_cast<size_t>(p)] + n, cur[static_cast<size_t>(p)]);
-      slide_rows(cur.data(), c0, n, bounds[static_cast<size_t>(t - 1)], bounds[static_cast<size_t>(t)], planes);
-    }
-  });
-  const auto run = [&](size_t cb, size_t ce, int ti) {
-    for (size_t c = cb; c < ce; ++c) {
-      const int t = static_cast<int>(c);
-      Scratch& s = scratch_[static_cast<size_t>(ti)];
-      for (int p = 0; p < 5; ++p) grow(&s.vsum[p], w);
-      const auto start = sums_of(t, 0);
-      double* const cur[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(),
-                              s.vsum[4].data()};
-      for (int p = 0; p < 5; ++p) std::copy(start[static_cast<size_t>(p)], start[static_cast<size_t>(p)] + w, cur[p]);
-      solve_rows(cur, bounds[c], bounds[c + 1], s, planes);
-    }
-  };
-  pool_->parallel_for(static_cast<size_t>(threads), run);
 }
 
 bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {

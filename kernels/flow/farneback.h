@@ -20,6 +20,8 @@
 // All ISAs and all thread counts give bit-identical flow in both modes.
 #pragma once
 
+#include <atomic>
+#include <memory>
 #include <vector>
 
 #include "kernels/common/plane.h"
@@ -131,9 +133,9 @@ class FarnebackFlow {
   const Plane* r1_ = nullptr;
   Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
   Plane nu_, nv_;          // the flow an iteration writes
-  Plane m_[5];             // motion matrices (OpenCV-compatible box only)
-  std::vector<int> chunk_bounds_;      // its row split across threads
-  std::vector<double> chunk_sums_;     // the vertical sums before each chunk's first row
+  // The OpenCV-compatible box's pipeline over threads: stages of matrix rows each thread made.
+  std::unique_ptr<std::atomic<int>[]> stage_made_;
+  int stage_made_size_ = 0;
   std::vector<Level> levels_;  // [0] full resolution ... [back] coarsest
   double level_key_[6] = {-1, -1, -1, -1, -1, -1};
   std::vector<float> window_;  // Gaussian window weights (gaussian_window only)
