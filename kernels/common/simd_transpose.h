@@ -1,8 +1,8 @@
 // In-register reshuffles xsimd 8.1 has no cross-lane form for, per-ISA shuffles with portable
 // fallbacks; pure data movement, so exact on every ISA: the transpose of a square tile of
 // float64 batches (as many rows as lanes; lets a kernel run independent rows in vector lanes;
-// 2-lane ISAs use zip), the split of interleaved float32 into 2 or 4 phases, and lane shifts
-// by one with a zero shifted in.
+// 2-lane ISAs use zip), the split of interleaved float32 into 2 or 4 phases, lane shifts
+// by one with a zero shifted in, and the lanes of two batches joined at an offset.
 #pragma once
 
 #include <cstddef>
@@ -152,6 +152,26 @@ inline xsimd::batch<float, A> shift_down_zero(const xsimd::batch<float, A>& v) {
     alignas(64) float t[2 * F::size] = {};
     v.store_unaligned(t);
     return F::load_unaligned(t + 1);
+  }
+}
+
+// Lanes K .. K + n - 1 of the concatenation lo:hi (0 < K < n): out[i] = i + K < n ?
+// lo[i + K] : hi[i + K - n] — a row's vector starting K columns after lo's from two aligned
+// loads. One valignd on AVX-512; elsewhere through memory (callers use it on AVX-512 only).
+template <int K, class A>
+inline xsimd::batch<float, A> join_lanes(const xsimd::batch<float, A>& lo, const xsimd::batch<float, A>& hi) {
+  using F = xsimd::batch<float, A>;
+  static_assert(K > 0 && K < static_cast<int>(F::size), "join_lanes: K within the lanes");
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
+    return _mm512_castsi512_ps(_mm512_alignr_epi32(_mm512_castps_si512(hi), _mm512_castps_si512(lo), K));
+  } else
+#endif
+  {
+    alignas(64) float t[2 * F::size];
+    lo.store_aligned(t);
+    hi.store_aligned(t + F::size);
+    return F::load_unaligned(t + K);
   }
 }
 

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -67,19 +68,25 @@ class FarnebackFlow {
 
  private:
   // A float plane with kPad readable floats before and after it: the vector matrix update
-  // loads a few columns beyond a row's ends (values it then discards).
+  // loads a few columns beyond a row's ends (values it then discards). Row 0 starts on a
+  // 64-byte boundary, so with widths a multiple of 16 every row does (the matrix update's
+  // aligned loads).
   struct Plane {
-    static constexpr size_t kPad = 64;
+    static constexpr size_t kPad = 64, kAlign = 16;  // floats
     std::vector<float> data;
+    size_t first = kPad;  // index of row 0 in data
     int w = 0, h = 0;
     void resize(int nw, int nh) {
       w = nw;
       h = nh;
-      if (data.size() < static_cast<size_t>(nw) * nh + 2 * kPad) data.resize(static_cast<size_t>(nw) * nh + 2 * kPad);
+      const size_t need = static_cast<size_t>(nw) * nh + 2 * kPad + kAlign;
+      if (data.size() < need) data.resize(need);
+      const size_t misalign = (reinterpret_cast<uintptr_t>(data.data() + kPad) / sizeof(float)) % kAlign;
+      first = kPad + (misalign == 0 ? 0 : kAlign - misalign);
     }
-    float* begin() { return data.data() + kPad; }
+    float* begin() { return data.data() + first; }
     float* row(int y) { return begin() + static_cast<ptrdiff_t>(y) * w; }
-    const float* row(int y) const { return data.data() + kPad + static_cast<ptrdiff_t>(y) * w; }
+    const float* row(int y) const { return data.data() + first + static_cast<ptrdiff_t>(y) * w; }
   };
   // Per-thread scratch rows.
   struct Scratch {

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -245,12 +246,17 @@ TEST(FarnebackRows, ResamplingMatchesTheReferenceOnEveryIsa) {
 
 // R planes and flows for the matrix update on a w x h level; `offset` shifts every flow
 // (0.5 with flow_scale 1 keeps every lane's integer displacement at 0 away from the outliers,
-// the kernels' contiguous-load path with non-trivial bilinear weights).
-void check_update(int w, int h, float flow_scale, uint32_t seed, float offset = 0.0f) {
+// the kernels' contiguous-load path with non-trivial bilinear weights). `misalign` floats
+// move R1's rows off the 64-byte boundary (0: on it, the AVX-512 aligned taps where w is a
+// multiple of 16).
+void check_update(int w, int h, float flow_scale, uint32_t seed, float offset = 0.0f, int misalign = 0) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-50.0f, 50.0f), f(-flow_scale, flow_scale);
-  const size_t pad = 64, size = static_cast<size_t>(w) * h;
-  std::vector<float> r0(5 * size), r1(5 * size + 2 * pad), fu(size), fv(size);
+  const size_t size = static_cast<size_t>(w) * h;
+  std::vector<float> r0(5 * size), r1(5 * size + 2 * 64 + 16), fu(size), fv(size);
+  // R1's plane 0 at the first 64-byte boundary 64 floats in, plus `misalign`.
+  const size_t pad = 64 + (16 - (reinterpret_cast<uintptr_t>(r1.data() + 64) / sizeof(float)) % 16) % 16 +
+                     static_cast<size_t>(misalign);
   for (float& v : r0) v = u(rng);
   for (float& v : r1) v = u(rng);
   for (size_t i = 0; i < size; ++i) {
@@ -278,19 +284,20 @@ void check_update(int w, int h, float flow_scale, uint32_t seed, float offset = 
       farneback_rows_for(isa).update_matrices(row);
     }
     ASSERT_EQ(0, std::memcmp(want.data(), got.data(), want.size() * sizeof(float)))
-        << isa_name(isa) << " update_matrices " << w << "x" << h << " flow scale " << flow_scale;
+        << isa_name(isa) << " update_matrices " << w << "x" << h << " flow scale " << flow_scale << " misalign " << misalign;
   }
 }
 
 TEST(FarnebackRows, MatrixUpdateMatchesTheReferenceOnEveryIsa) {
-  for (float s : {0.0f, 1.0f, 4.0f, 40.0f}) {
-    check_update(64, 20, s, 1);
-    check_update(33, 17, s, 2);
-    check_update(16, 16, s, 3);
-    check_update(11, 12, s, 4);
-    check_update(64, 20, s, 5, 0.5f);
-    check_update(33, 17, s, 6, -1.5f);
-  }
+  for (float s : {0.0f, 1.0f, 4.0f, 40.0f})
+    for (int misalign : {0, 1}) {
+      check_update(64, 20, s, 1, 0.0f, misalign);
+      check_update(33, 17, s, 2, 0.0f, misalign);
+      check_update(16, 16, s, 3, 0.0f, misalign);
+      check_update(11, 12, s, 4, 0.0f, misalign);
+      check_update(64, 20, s, 5, 0.5f, misalign);
+      check_update(33, 17, s, 6, -1.5f, misalign);
+    }
 }
 
 }  // namespace
