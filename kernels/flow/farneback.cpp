@@ -23,8 +23,8 @@ int reflect101(int i, int n) {
 int clampi(int i, int n) { return i < 0 ? 0 : (i >= n ? n - 1 : i); }
 
 // Scratch rows only grow: shrinking and regrowing a vector would zero-fill it on every level.
-template <class T>
-void grow(std::vector<T>* v, int n) {
+template <class Vector>
+void grow(Vector* v, int n) {
   if (v->size() < static_cast<size_t>(n)) v->resize(static_cast<size_t>(n));
 }
 
