@@ -221,17 +221,19 @@ void update_matrices(const FlowMatricesRow& a) {
     if (rows_inside && xsimd::all(near)) {
       const auto sx = ox == fzero, sy = oy == fzero;  // lane takes column x / row y (not x-1 / y-1)
       const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) - 1) * a.r1_stride + x - 1;
-      if ((xsimd::all(sx) | xsimd::none(sx)) & (xsimd::all(sy) | xsimd::none(sy))) {  // one test, no short circuit
+      // With aligned rows every such vector takes the 3x3 block: the test for vectors whose
+      // lanes share one displacement (four loads per plane) was mispredicted on real frames'
+      // mix more often than the loads it saved cost (12 % slower on one real frame pair's flow in
+      // a throwaway harness; within the noise in bench_frame_dynamics).
+      if (aligned_rows) {
+        for (int p = 0; p < 5; ++p) r[p] = taps_3x3_aligned(a.r1[p] + base, a.r1_stride, sx, sy, wt);
+      } else if ((xsimd::all(sx) | xsimd::none(sx)) & (xsimd::all(sy) | xsimd::none(sy))) {  // one test
         const ptrdiff_t o = base + (xsimd::any(sy) ? a.r1_stride : 0) + (xsimd::any(sx) ? 1 : 0);
         for (int p = 0; p < 5; ++p) r[p] = taps_2x2(a.r1[p] + o, a.r1_stride, wt);
       } else {
         // Three rows even where every lane takes the same two: a branch on it cost more than
         // the row it saves.
-        if (aligned_rows) {
-          for (int p = 0; p < 5; ++p) r[p] = taps_3x3_aligned(a.r1[p] + base, a.r1_stride, sx, sy, wt);
-        } else {
-          for (int p = 0; p < 5; ++p) r[p] = taps_3x3(a.r1[p] + base, a.r1_stride, sx, sy, true, wt);
-        }
+        for (int p = 0; p < 5; ++p) r[p] = taps_3x3(a.r1[p] + base, a.r1_stride, sx, sy, true, wt);
       }
     } else if (xsimd::none(inside)) {
       for (int p = 0; p < 5; ++p) r[p] = fzero;
