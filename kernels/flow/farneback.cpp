@@ -315,25 +315,17 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     }
     return;
   }
-  // Several threads: a pipeline. Thread 0 solves batch j while the others make stage j + 1;
-  // thread 0 also makes the first rows of each stage, as many as balance its solving: a
-  // batch's box_rows_f64 costs about kBoxCostRows matrix rows (the two kernels' shares of a
-  // one-thread sweep's profile on real frames). The same rows and batches as one thread, in
-  // the same order per row and per batch, so the same bits.
-  constexpr double kBoxCostRows = 6.0;
-  const auto share = [&](int j, int t, int* q0, int* q1) {  // thread t's rows of stage j
+  // Several threads: a pipeline. Thread 0 solves batch j while the others make stage j + 1,
+  // split into contiguous rows. Thread 0 makes none: a batch's box_rows_f64 costs nearly as
+  // much as its 8 matrix rows (27 % and 35 % of a one-thread pair in perf on real frames), and
+  // with rows to make as well it was the one the others waited for. The same
+  // rows and batches as one thread, in the same order per row and per batch: the same bits.
+  const auto share = [&](int j, int t, int* q0, int* q1) {  // helper t's rows of stage j
     const int lo = last_row(j - 1) + 1, n = last_row(j) + 1 - lo;
-    const double per_thread = (n + kBoxCostRows) / threads;
-    const int first = std::clamp(static_cast<int>(std::lround(per_thread - kBoxCostRows)), 0, n);
-    if (t == 0) {
-      *q0 = lo;
-      *q1 = lo + first;
-      return;
-    }
     size_t b, e;
-    chunk_range(static_cast<size_t>(n - first), threads - 1, t - 1, &b, &e);
-    *q0 = lo + first + static_cast<int>(b);
-    *q1 = lo + first + static_cast<int>(e);
+    chunk_range(static_cast<size_t>(n), threads - 1, t - 1, &b, &e);
+    *q0 = lo + static_cast<int>(b);
+    *q1 = lo + static_cast<int>(e);
   };
   std::atomic<int> solved{0};  // batches solved
   if (stage_made_size_ < threads) {
@@ -346,16 +338,17 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     for (size_t tt = tb; tt < te; ++tt) {
       const int t = static_cast<int>(tt);
       for (int j = 0; j < batches; ++j) {
+        if (t == 0) {
+          for (int o = 1; o < threads; ++o) wait_for_at_least(made[o], j + 1);
+          solve_batch(j);
+          solved.store(j + 1, std::memory_order_release);
+          continue;
+        }
         int q0, q1;
         share(j, t, &q0, &q1);
-        // Stage j overwrites the ring rows batch j - 2 read: wait until it is solved.
-        if (t != 0) wait_for_at_least(solved, j - 1);
+        wait_for_at_least(solved, j - 1);  // stage j overwrites the ring rows batch j - 2 read
         make_rows(q0, q1);
-        made[tt].store(j + 1, std::memory_order_release);
-        if (t != 0) continue;
-        for (int o = 1; o < threads; ++o) wait_for_at_least(made[static_cast<size_t>(o)], j + 1);
-        solve_batch(j);
-        solved.store(j + 1, std::memory_order_release);
+        made[t].store(j + 1, std::memory_order_release);
       }
     }
   });
