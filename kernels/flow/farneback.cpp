@@ -2,10 +2,8 @@
 #include "kernels/flow/farneback.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstring>
-#include <memory>
 #include <string>
 
 #include "kernels/flow/farneback_setup.h"
@@ -255,12 +253,13 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   const int w = u_.w, h = u_.h;
   const int threads = pool_ ? pool_->threads() : 1;
   const double scale = 1.0 / (winsize * winsize);
-  if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
+  if (scratch_.empty()) scratch_.resize(1);  // the sweep's ring and sums: one, whatever the threads
   // OpenCV's running float64 box sums (FarnebackUpdateFlow_Blur), one sweep down the image in
   // batches of kBoxSolveRows rows, each one box_rows_f64 call (SIMD variants run its rows in
   // vector lanes). Matrix rows are made into a ring, never stored as planes: stage j makes
   // the rows batch j reads first, (last_row(j - 1), last_row(j)], and the ring holds the
-  // 2m + 1 rows around two batches — the one being solved and the next one being made. A
+  // rows two consecutive batches read (2m + 1 around each of their rows) — the one being
+  // solved and, with threads, the next one being made. A
   // batch writes flow rows whose matrices are all made, so the new flow never reaches a
   // matrix row (which reads only its own flow row).
   Scratch& s = scratch_[0];
