@@ -35,10 +35,6 @@ void window_solve(const float* const e[5], const float* k, int m, float scale, f
 void vsum_init_f64(double* const vsum[5], const float* const* rows, int m, int n) {
   fs::vsum_init_f64(vsum, rows, m, 0, n);
 }
-void vsum_slide_f64(double* const dst[5], const double* const src[5], const float* const add[5],
-                    const float* const sub[5], int n) {
-  fs::vsum_slide_f64(dst, src, add, sub, 0, n);
-}
 void resample_row(const float* src, const int32_t* index, const float* frac, float* out, int n) {
   fs::resample_row(src, index, frac, out, 0, n);
 }
@@ -53,7 +49,7 @@ void scale_to_u8(const float* src, uint8_t* dst, int n, float a, float b) { fs::
 const FarnebackRowTable& farneback_rows_reference() {
   static const FarnebackRowTable table{&sym_vertical,    &sym_horizontal, &poly_vertical, &poly_horizontal,
                                        &update_matrices, &box_vertical,   &box_slide,
-                                       &window_solve,    &vsum_init_f64,  &vsum_slide_f64,
+                                       &window_solve,    &vsum_init_f64,
                                        &fs::box_rows_f64, &resample_row,
                                        &blend_rows,      &minmax,
                                        &scale_to_u8};

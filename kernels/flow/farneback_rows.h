@@ -54,15 +54,12 @@ struct FarnebackRowTable {
                        float* v, int n);
   // OpenCV-compatible box window (FarnebackUpdateFlow_Blur's running float64 sums):
   // vsum[p][x] = float64(rows[p][0][x] * float(m + 2)) + rows[p][1..m-1][x]
-  // (rows holds 5 x m row pointers), then per image row
-  // dst[p][x] = src[p][x] + float64(add[p][x] - sub[p][x]) (the difference in float32, as
-  // OpenCV; dst may be src).
+  // (rows holds 5 x m row pointers), the vertical sums before row 0.
   void (*vsum_init_f64)(double* const vsum[5], const float* const* rows, int m, int n);
-  void (*vsum_slide_f64)(double* const dst[5], const double* const src[5], const float* const add[5],
-                         const float* const sub[5], int n);
   // Then `rows` image rows at once (1..kBoxSolveRows): vsum[p] (n values) holds the vertical
-  // sums of the row before the first and ends holding the last row's. Row j slides them as
-  // vsum_slide_f64 does, with add[p * rows + j] and sub[p * rows + j], then takes the
+  // sums of the row before the first and ends holding the last row's. Row j slides them,
+  // vsum[p][x] += float64(add[p * rows + j][x] - sub[p * rows + j][x]) (the difference in
+  // float32, as OpenCV: farneback_scalar::vsum_slide_f64), then takes the
   // horizontal running sums (m + 1 replicated values beyond both ends) and the float64 2x2
   // solve into u[j], v[j]: row by row vsum_slide_f64's, box_hsum_f64's and solve_f64's
   // operations in their order (farneback_scalar). SIMD variants run rows in vector lanes

@@ -363,20 +363,6 @@ void vsum_init_f64(double* const vsum[5], const float* const* rows, int m, int n
   fs::vsum_init_f64(vsum, rows, m, x, n);
 }
 
-void vsum_slide_f64(double* const dst[5], const double* const src[5], const float* const add[5],
-                    const float* const sub[5], int n) {
-  using dv = xsimd::batch<double, Arch>;
-  int x = 0;
-  for (; x + kL <= n; x += kL)
-    for (int p = 0; p < 5; ++p) {
-      dv lo, hi;
-      simd::to_double_halves<Arch>(ld(add[p] + x) - ld(sub[p] + x), &lo, &hi);
-      (dv::load_unaligned(src[p] + x) + lo).store_unaligned(dst[p] + x);
-      (dv::load_unaligned(src[p] + x + kL / 2) + hi).store_unaligned(dst[p] + x + kL / 2);
-    }
-  fs::vsum_slide_f64(dst, src, add, sub, x, n);
-}
-
 // box_rows_f64 for one group of kD rows, one row per float64 lane. Columns are made kL at a
 // time: each plane's vertical sums slide down the kD rows (vectors along x, as
 // vsum_slide_f64), and the kD x kD tiles of the kD rows' sums are transposed into columns (one
@@ -575,7 +561,7 @@ void scale_to_u8(const float* src, uint8_t* dst, int n, float a, float b) {
 const FarnebackRowTable* IRTRACK_ISA_FN(farneback_rows_table)() {
   static const FarnebackRowTable table{&sym_vertical,    &sym_horizontal, &poly_vertical, &poly_horizontal,
                                        &update_matrices, &box_vertical,   &box_slide,
-                                       &window_solve,    &vsum_init_f64,  &vsum_slide_f64,
+                                       &window_solve,    &vsum_init_f64,
                                        &box_rows_f64, &resample_row,
                                        &blend_rows,      &minmax,
                                        &scale_to_u8};

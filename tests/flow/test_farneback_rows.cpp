@@ -106,15 +106,15 @@ TEST(FarnebackRows, WindowKernelsAndNormalisationMatchTheReferenceOnEveryIsa) {
       ref.vsum_init_f64(vr, rows.data(), 4, n);
       t.vsum_init_f64(vg, rows.data(), 4, n);
       ASSERT_EQ(0, std::memcmp(vref.data(), vgot.data(), vref.size() * sizeof(double))) << isa_name(isa) << " vsum n=" << n;
-      ref.vsum_slide_f64(vr, vr, add, sub, n);  // in place
-      t.vsum_slide_f64(vg, vg, add, sub, n);
-      ASSERT_EQ(0, std::memcmp(vref.data(), vgot.data(), vref.size() * sizeof(double))) << isa_name(isa) << " vsum n=" << n;
+      // The reference's slide (box_rows_f64's first step), in place and into another row.
       std::vector<double> slid(vgot.size(), -1.0);
       double* vs[5];
       for (int p = 0; p < 5; ++p) vs[p] = slid.data() + p * (n + 12) + 6;
-      t.vsum_slide_f64(vs, vg, sub, add, n);  // into another row
+      farneback_scalar::vsum_slide_f64(vs, vg, sub, add, 0, n);  // into another row
       for (int p = 0; p < 5; ++p)
         for (int x = 0; x < n; ++x) ASSERT_EQ(vs[p][x], vg[p][x] + static_cast<double>(sub[p][x] - add[p][x]));
+      farneback_scalar::vsum_slide_f64(vg, vg, sub, add, 0, n);  // in place
+      for (int p = 0; p < 5; ++p) ASSERT_EQ(0, std::memcmp(vs[p], vg[p], sizeof(double) * n)) << "vsum slide in place";
       float lo1 = INFINITY, hi1 = -INFINITY, lo2 = INFINITY, hi2 = -INFINITY;
       ref.minmax(in.row(20), n, &lo1, &hi1);
       t.minmax(in.row(20), n, &lo2, &hi2);
