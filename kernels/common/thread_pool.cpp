@@ -27,7 +27,7 @@ bool spin_until(const Done& done, std::chrono::microseconds limit) {
 }  // namespace
 
 void wait_for_at_least(const std::atomic<int>& counter, int value) {
-  constexpr int kSpins = 4096;  // about a microsecond or two of pause instructions
+  constexpr int kSpins = 256;  // ~10 us of pause instructions here (4096 measured 159 us)
   for (int i = 0; counter.load(std::memory_order_acquire) < value; ++i) {
     if (i < kSpins) cpu_relax();
     else std::this_thread::yield();

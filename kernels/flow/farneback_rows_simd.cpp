@@ -204,14 +204,15 @@ void update_matrices(const FlowMatricesRow& a) {
     // floor(y + dy) - y):
     //  * all in {-1, 0} on both axes (flow within a pixel, as on real frames once it is small:
     //    most vectors) — the taps lie in rows y-1 .. y+1 and columns x-1 .. x+kL, known without
-    //    any scalar work: four contiguous loads per plane when every lane has the same
-    //    displacement, else the 3x3 block picked per lane by selects;
+    //    any scalar work: the 3x3 block picked per lane by selects (from aligned loads where
+    //    R1's rows are aligned, on AVX-512), else four contiguous loads per plane when every
+    //    lane has the same displacement;
     //  * otherwise relative to lane 0's (c): all equal (smooth flow) — four contiguous loads;
     //    spanning at most 1 px per axis (every lane in {c-1, c} or {c, c+1}) — the 3x3 block
     //    around c; else gathered.
     // The first case is tested first and without branches on lane 0's side of the floor: with
     // flow near 0 that side is a coin flip, and each branch on it was mispredicted half the
-    // time (a third of the matrix update's time on real frames).
+    // time (2.6 -> 1.9 ns per pixel on one real frame pair's flow in a throwaway harness).
     // Every path reads the same four values per lane as the scalar code. Lanes outside the
     // image discard their taps (the selects below), so the contiguous paths only need their
     // block of loads to stay within rows [0, h) and columns [-1, w] (a column past a row's end
