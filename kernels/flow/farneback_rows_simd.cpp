@@ -126,25 +126,32 @@ inline fv taps_2x2(const float* ra, ptrdiff_t stride, const TapWeights& t) {
   return t.a00 * ld(ra) + t.a01 * ld(ra + 1) + t.a10 * ld(rb) + t.a11 * ld(rb + 1);
 }
 
-// One plane's sample from a 3x3 block at ra: each lane's 2x2 taps start one column right where
-// sx is set and one row down where sy is set (rows ra, +stride and, with three_rows, +2 stride).
-inline fv taps_3x3(const float* ra, ptrdiff_t stride, const xsimd::batch_bool<float, Arch>& sx,
-                   const xsimd::batch_bool<float, Arch>& sy, bool three_rows, const TapWeights& t) {
-  const float* rb = ra + stride;
-  const fv a0 = ld(ra), a1 = ld(ra + 1), a2 = ld(ra + 2);
-  const fv b0 = ld(rb), b1 = ld(rb + 1), b2 = ld(rb + 2);
-  const fv ta0 = xsimd::select(sx, a1, a0), ta1 = xsimd::select(sx, a2, a1);
-  const fv tb0 = xsimd::select(sx, b1, b0), tb1 = xsimd::select(sx, b2, b1);
-  fv tc0 = tb0, tc1 = tb1;
-  if (three_rows) {
-    const float* rc = rb + stride;
-    const fv c0 = ld(rc), c1 = ld(rc + 1), c2 = ld(rc + 2);
-    tc0 = xsimd::select(sx, c1, c0);
-    tc1 = xsimd::select(sx, c2, c1);
-  }
+// One plane's sample from a 3x3 block of columns c[row][col]: each lane's 2x2 taps start one
+// column right where sx is set and one row down where sy is set.
+inline fv pick_taps(const fv (&c)[3][3], const xsimd::batch_bool<float, Arch>& sx,
+                    const xsimd::batch_bool<float, Arch>& sy, const TapWeights& t) {
+  const fv ta0 = xsimd::select(sx, c[0][1], c[0][0]), ta1 = xsimd::select(sx, c[0][2], c[0][1]);
+  const fv tb0 = xsimd::select(sx, c[1][1], c[1][0]), tb1 = xsimd::select(sx, c[1][2], c[1][1]);
+  const fv tc0 = xsimd::select(sx, c[2][1], c[2][0]), tc1 = xsimd::select(sx, c[2][2], c[2][1]);
   const fv v00 = xsimd::select(sy, tb0, ta0), v01 = xsimd::select(sy, tb1, ta1);
   const fv v10 = xsimd::select(sy, tc0, tb0), v11 = xsimd::select(sy, tc1, tb1);
   return t.a00 * v00 + t.a01 * v01 + t.a10 * v10 + t.a11 * v11;
+}
+
+// The 3x3 block at ra (rows ra, +stride and, with three_rows, +2 stride; with two rows no lane
+// has sy set and the third row is never picked).
+inline fv taps_3x3(const float* ra, ptrdiff_t stride, const xsimd::batch_bool<float, Arch>& sx,
+                   const xsimd::batch_bool<float, Arch>& sy, bool three_rows, const TapWeights& t) {
+  fv c[3][3];
+  for (int k = 0; k < (three_rows ? 3 : 2); ++k) {
+    const float* row = ra + k * stride;
+    c[k][0] = ld(row);
+    c[k][1] = ld(row + 1);
+    c[k][2] = ld(row + 2);
+  }
+  if (!three_rows)
+    for (int i = 0; i < 3; ++i) c[2][i] = c[1][i];
+  return pick_taps(c, sx, sy, t);
 }
 
 // taps_3x3 (all three rows) for ra one float before a 64-byte boundary, on AVX-512: each
@@ -160,12 +167,7 @@ inline fv taps_3x3_aligned(const float* ra, ptrdiff_t stride, const xsimd::batch
     c[k][1] = here;
     c[k][2] = simd::join_lanes<1, Arch>(here, after);
   }
-  const fv ta0 = xsimd::select(sx, c[0][1], c[0][0]), ta1 = xsimd::select(sx, c[0][2], c[0][1]);
-  const fv tb0 = xsimd::select(sx, c[1][1], c[1][0]), tb1 = xsimd::select(sx, c[1][2], c[1][1]);
-  const fv tc0 = xsimd::select(sx, c[2][1], c[2][0]), tc1 = xsimd::select(sx, c[2][2], c[2][1]);
-  const fv v00 = xsimd::select(sy, tb0, ta0), v01 = xsimd::select(sy, tb1, ta1);
-  const fv v10 = xsimd::select(sy, tc0, tb0), v11 = xsimd::select(sy, tc1, tb1);
-  return t.a00 * v00 + t.a01 * v01 + t.a10 * v10 + t.a11 * v11;
+  return pick_taps(c, sx, sy, t);
 }
 
 void update_matrices(const FlowMatricesRow& a) {
