@@ -84,8 +84,8 @@ class FarnebackFlow {
     float* row(int y) { return begin() + static_cast<ptrdiff_t>(y) * w; }
     const float* row(int y) const { return data.data() + kPad + static_cast<ptrdiff_t>(y) * w; }
   };
-  // Per-thread scratch rows, on cache-line boundaries (box_rows_f64 runs 30 % faster on
-  // aligned rows than on rows split across lines).
+  // Per-thread scratch rows, on cache-line boundaries (box_rows_f64 ran 30 % faster on
+  // aligned rows than on rows split across lines, in a throwaway harness).
   struct Scratch {
     AlignedVector<float> a, b, c, d, ext[5];
     AlignedVector<float> ring[5];       // motion-matrix rows of the iteration sweeps

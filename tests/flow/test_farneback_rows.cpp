@@ -133,7 +133,7 @@ TEST(FarnebackRows, WindowKernelsAndNormalisationMatchTheReferenceOnEveryIsa) {
 struct BoxRowsInput {
   std::vector<double> start;
   std::vector<std::vector<float>> add, sub;
-  BoxRowsInput(std::mt19937* rng, int rows, int n) : start(static_cast<size_t>(5 * n)) {
+  BoxRowsInput(std::mt19937* rng, int rows, int n, bool degenerate) : start(static_cast<size_t>(5 * n)) {
     std::uniform_real_distribution<double> u(-2000.0, 2000.0);
     std::uniform_real_distribution<float> d(-50.0f, 50.0f);
     for (double& x : start) x = u(*rng);
@@ -146,15 +146,17 @@ struct BoxRowsInput {
       add.push_back(std::move(a));
       sub.push_back(std::move(b));
     }
-    // Planes 0, 1 and 2 (G11, G12, G22) all equal: rank-deficient windows (as on straight
-    // edges), where the solve divides by the 1e-3 regulariser alone.
-    std::copy(start.begin(), start.begin() + n, start.begin() + n);
-    std::copy(start.begin(), start.begin() + n, start.begin() + 2 * n);
-    for (int j = 0; j < rows; ++j)
-      for (int p = 1; p < 3; ++p) {
-        add[static_cast<size_t>(p * rows + j)] = add[static_cast<size_t>(j)];
-        sub[static_cast<size_t>(p * rows + j)] = sub[static_cast<size_t>(j)];
-      }
+    // With `degenerate`, planes 0, 1 and 2 (G11, G12, G22) equal: rank-deficient windows (as on
+    // straight edges), where the solve divides by the 1e-3 regulariser alone.
+    if (degenerate) {
+      std::copy(start.begin(), start.begin() + n, start.begin() + n);
+      std::copy(start.begin(), start.begin() + n, start.begin() + 2 * n);
+      for (int j = 0; j < rows; ++j)
+        for (int p = 1; p < 3; ++p) {
+          add[static_cast<size_t>(p * rows + j)] = add[static_cast<size_t>(j)];
+          sub[static_cast<size_t>(p * rows + j)] = sub[static_cast<size_t>(j)];
+        }
+    }
   }
 };
 
@@ -162,60 +164,63 @@ TEST(FarnebackRows, BoxRowsMatchTheReferenceOnEveryIsa) {
   std::mt19937 rng(13);
   for (int n : kLengths)
     for (int m : {4, 2, 0, 20})
-      for (int rows : {1, 2, 3, 4, 5, 8}) {
-        const BoxRowsInput in(&rng, rows, n);
-        std::vector<const float*> add, sub;
-        for (int i = 0; i < 5 * rows; ++i) {
-          add.push_back(in.add[static_cast<size_t>(i)].data());
-          sub.push_back(in.sub[static_cast<size_t>(i)].data());
-        }
-        std::vector<double> scratch(box_rows_scratch(n, m), -3.0);
-        const double scale = 1.0 / ((2 * m + 1) * (2 * m + 1));
-        // Runs one variant from the start sums: the flow rows, then the final sums.
-        const auto run = [&](const FarnebackRowTable& t, std::vector<std::vector<float>>* flow, std::vector<double>* sums) {
-          *sums = in.start;
-          double* vs[5];
-          for (int p = 0; p < 5; ++p) vs[p] = sums->data() + static_cast<ptrdiff_t>(p) * n;
-          flow->assign(static_cast<size_t>(2 * rows), std::vector<float>(static_cast<size_t>(n), -7.0f));
-          std::vector<float*> u, v;
-          for (int j = 0; j < rows; ++j) {
-            u.push_back((*flow)[static_cast<size_t>(j)].data());
-            v.push_back((*flow)[static_cast<size_t>(rows + j)].data());
+      for (int rows : {1, 2, 3, 4, 5, 8})
+        for (bool degenerate : {false, true}) {
+          const BoxRowsInput in(&rng, rows, n, degenerate);
+          std::vector<const float*> add, sub;
+          for (int i = 0; i < 5 * rows; ++i) {
+            add.push_back(in.add[static_cast<size_t>(i)].data());
+            sub.push_back(in.sub[static_cast<size_t>(i)].data());
           }
-          t.box_rows_f64(vs, add.data(), sub.data(), rows, m, scale, u.data(), v.data(), n, scratch.data());
-        };
-        std::vector<std::vector<float>> want, got;
-        std::vector<double> want_sums, got_sums;
-        run(farneback_rows_reference(), &want, &want_sums);
-        // The reference is OpenCV's running sums: the first row's box sums with replicated
-        // borders, to rounding, and the sums slid by every row's difference.
-        if (m == 4 && n >= 3) {
-          double g[5];
-          for (int p = 0; p < 5; ++p) {
-            g[p] = 0;
-            for (int j = -m; j <= m; ++j) {
-              const int c = std::clamp(1 + j, 0, n - 1);
-              g[p] += in.start[static_cast<size_t>(p * n + c)] +
-                      static_cast<double>(add[static_cast<size_t>(p * rows)][c] - sub[static_cast<size_t>(p * rows)][c]);
+          std::vector<double> scratch(box_rows_scratch(n, m), -3.0);
+          const double scale = 1.0 / ((2 * m + 1) * (2 * m + 1));
+          // Runs one variant from the start sums: the flow rows, then the final sums.
+          const auto run = [&](const FarnebackRowTable& t, std::vector<std::vector<float>>* flow, std::vector<double>* sums) {
+            *sums = in.start;
+            double* vs[5];
+            for (int p = 0; p < 5; ++p) vs[p] = sums->data() + static_cast<ptrdiff_t>(p) * n;
+            flow->assign(static_cast<size_t>(2 * rows), std::vector<float>(static_cast<size_t>(n), -7.0f));
+            std::vector<float*> u, v;
+            for (int j = 0; j < rows; ++j) {
+              u.push_back((*flow)[static_cast<size_t>(j)].data());
+              v.push_back((*flow)[static_cast<size_t>(rows + j)].data());
             }
-            g[p] *= scale;
+            t.box_rows_f64(vs, add.data(), sub.data(), rows, m, scale, u.data(), v.data(), n, scratch.data());
+          };
+          std::vector<std::vector<float>> want, got;
+          std::vector<double> want_sums, got_sums;
+          run(farneback_rows_reference(), &want, &want_sums);
+          // The reference is OpenCV's running sums: the first row's box sums with replicated
+          // borders, to rounding, and the sums slid by every row's difference.
+          if (m == 4 && n >= 3) {
+            double g[5];
+            for (int p = 0; p < 5; ++p) {
+              g[p] = 0;
+              for (int j = -m; j <= m; ++j) {
+                const int c = std::clamp(1 + j, 0, n - 1);
+                g[p] += in.start[static_cast<size_t>(p * n + c)] +
+                        static_cast<double>(add[static_cast<size_t>(p * rows)][c] - sub[static_cast<size_t>(p * rows)][c]);
+              }
+              g[p] *= scale;
+            }
+            const double idet = 1.0 / (g[0] * g[2] - g[1] * g[1] + 1e-3);
+            EXPECT_NEAR(want[0][1], (g[0] * g[4] - g[1] * g[3]) * idet, 1e-4 * (1 + std::fabs(want[0][1])));
+            double last = in.start[static_cast<size_t>(3 * n + 2)];
+            for (int j = 0; j < rows; ++j)
+              last += static_cast<double>(add[static_cast<size_t>(3 * rows + j)][2] - sub[static_cast<size_t>(3 * rows + j)][2]);
+            EXPECT_EQ(want_sums[static_cast<size_t>(3 * n + 2)], last);
           }
-          const double idet = 1.0 / (g[0] * g[2] - g[1] * g[1] + 1e-3);
-          EXPECT_NEAR(want[0][1], (g[0] * g[4] - g[1] * g[3]) * idet, 1e-4 * (1 + std::fabs(want[0][1])));
-          double last = in.start[static_cast<size_t>(3 * n + 2)];
-          for (int j = 0; j < rows; ++j)
-            last += static_cast<double>(add[static_cast<size_t>(3 * rows + j)][2] - sub[static_cast<size_t>(3 * rows + j)][2]);
-          EXPECT_EQ(want_sums[static_cast<size_t>(3 * n + 2)], last);
+          for (Isa isa : available_isas()) {
+            run(farneback_rows_for(isa), &got, &got_sums);
+            ASSERT_EQ(0, std::memcmp(want_sums.data(), got_sums.data(), want_sums.size() * sizeof(double)))
+                << isa_name(isa) << " box_rows sums n=" << n << " m=" << m << " rows=" << rows << " degenerate "
+                << degenerate;
+            for (int j = 0; j < 2 * rows; ++j)
+              ASSERT_TRUE(same_bits(want[j].data(), got[j].data(), n))
+                  << isa_name(isa) << " box_rows n=" << n << " m=" << m << " rows=" << rows << " degenerate "
+                  << degenerate << " out row " << j;
+          }
         }
-        for (Isa isa : available_isas()) {
-          run(farneback_rows_for(isa), &got, &got_sums);
-          ASSERT_EQ(0, std::memcmp(want_sums.data(), got_sums.data(), want_sums.size() * sizeof(double)))
-              << isa_name(isa) << " box_rows sums n=" << n << " m=" << m << " rows=" << rows;
-          for (int j = 0; j < 2 * rows; ++j)
-            ASSERT_TRUE(same_bits(want[j].data(), got[j].data(), n))
-                << isa_name(isa) << " box_rows n=" << n << " m=" << m << " rows=" << rows << " out row " << j;
-        }
-      }
 }
 
 TEST(FarnebackRows, ResamplingMatchesTheReferenceOnEveryIsa) {
