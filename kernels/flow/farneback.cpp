@@ -157,7 +157,7 @@ void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
   });
 }
 
-void FarnebackFlow::update_matrix_row(int y, float* const out[5]) const {
+void FarnebackFlow::update_matrix_row(int y, float* const out[5], int x_begin, int x_end) const {
   FlowMatricesRow row;
   for (int p = 0; p < 5; ++p) {
     row.r0[p] = r0_[p].row(y);
@@ -170,6 +170,8 @@ void FarnebackFlow::update_matrix_row(int y, float* const out[5]) const {
   row.width = u_.w;
   row.height = u_.h;
   row.y = y;
+  row.x_begin = x_begin;
+  row.x_end = x_end;
   t_->update_matrices(row);
 }
 
@@ -197,7 +199,7 @@ void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
       for (; next_row <= last; ++next_row) {
         float* const out[5] = {ring_row(0, next_row), ring_row(1, next_row), ring_row(2, next_row),
                                ring_row(3, next_row), ring_row(4, next_row)};
-        update_matrix_row(next_row, out);
+        update_matrix_row(next_row, out, 0, w);
       }
     };
     auto m_row = [&](int p, int q) -> const float* { return ring_row(p, clampi(q, h)); };
@@ -253,104 +255,94 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   const int w = u_.w, h = u_.h;
   const int threads = pool_ ? pool_->threads() : 1;
   const double scale = 1.0 / (winsize * winsize);
-  if (scratch_.empty()) scratch_.resize(1);  // the sweep's ring and sums: one, whatever the threads
+  nu_.resize(w, h);
+  nv_.resize(w, h);
   // OpenCV's running float64 box sums (FarnebackUpdateFlow_Blur), one sweep down the image in
   // batches of kBoxSolveRows rows, each one box_rows_f64 call (SIMD variants run its rows in
-  // vector lanes). Matrix rows are made into a ring, never stored as planes: stage j makes
-  // the rows batch j reads first, (last_row(j - 1), last_row(j)], and the ring holds the
-  // rows two consecutive batches read (2m + 1 around each of their rows) — the one being
-  // solved and, with threads, the next one being made. A
-  // batch writes flow rows whose matrices are all made, so the new flow never reaches a
-  // matrix row (which reads only its own flow row).
-  Scratch& s = scratch_[0];
-  const int ring_rows = 2 * m + 2 + 2 * kBoxSolveRows;
-  for (auto& r : s.ring) grow(&r, ring_rows * w);
-  const auto ring = [&](int p, int q) -> const float* {
-    return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w;
-  };
-  const auto make_rows = [&](int q0, int q1) {
-    for (int q = q0; q < q1; ++q) {
-      float* out[5];
-      for (int p = 0; p < 5; ++p) out[p] = s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w;
-      update_matrix_row(q, out);
-    }
-  };
+  // vector lanes). Threads split the columns into parts, each a multiple of 16 columns wide
+  // (at least kMinPart): a part makes its own matrix rows, on its columns plus the window's
+  // halo (box_slid_columns), into its own ring and slides its own vertical sums, so no
+  // matrix row crosses cores; only the horizontal running sums, sequential along x, pass
+  // from part to part: 5 x kBoxSolveRows doubles per batch (BoxSpan::run), so part k solves
+  // batch j after part k - 1 has. (A pipeline over rows — one thread solving while the
+  // others made the next batch's matrix rows — gained 1.09x at 2 threads: the solving thread
+  // read every matrix row from the other core's cache.) Halo columns are made by both
+  // neighbours with the same bits, and the vertical sums of a column are the same
+  // operations whichever part slides them, so every split gives one part's bits. The new
+  // flow goes to (nu_, nv_): the matrix rows of a part's halo read the neighbour's columns
+  // of the old flow, which the neighbour may already have solved.
+  constexpr int kMinPart = 64;
+  const int parts = std::max(1, std::min(threads, w / kMinPart));
   const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
   const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
-  for (int p = 0; p < 5; ++p) grow(&s.vsum[p], w);
-  grow(&s.box_scratch, static_cast<int>(box_rows_scratch(w, m)));
-  double* const cur[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
-  const auto solve_batch = [&](int j) {
-    if (j == 0) {  // the vertical sums before row 0: matrix rows 0 .. m - 1 (made in stage 0)
-      if (m == 0) {
-        for (int p = 0; p < 5; ++p) std::fill(cur[p], cur[p] + w, 0.0);
-      } else {
-        grow(&s.ptrs, 5 * m);
-        for (int p = 0; p < 5; ++p)
-          for (int k = 0; k < m; ++k) s.ptrs[static_cast<size_t>(p * m + k)] = ring(p, std::min(k, h - 1));
-        t_->vsum_init_f64(cur, s.ptrs.data(), m, w);
-      }
+  if (static_cast<int>(scratch_.size()) < parts) scratch_.resize(static_cast<size_t>(parts));
+  if (parts > 1) {
+    if (part_solved_size_ < parts) {
+      part_solved_.reset(new std::atomic<int>[static_cast<size_t>(parts)]);
+      part_solved_size_ = parts;
     }
-    const int y0 = j * kBoxSolveRows, rows = std::min(kBoxSolveRows, h - y0);
-    const float* add[5 * kBoxSolveRows];
-    const float* sub[5 * kBoxSolveRows];
-    float* bu[kBoxSolveRows];
-    float* bv[kBoxSolveRows];
-    for (int i = 0; i < rows; ++i) {
-      const int y = y0 + i;
-      for (int p = 0; p < 5; ++p) {
-        add[p * rows + i] = ring(p, std::min(y + m, h - 1));
-        sub[p * rows + i] = ring(p, std::max(y - m - 1, 0));
-      }
-      bu[i] = u_.row(y);
-      bv[i] = v_.row(y);
-    }
-    t_->box_rows_f64(cur, add, sub, rows, m, scale, bu, bv, w, s.box_scratch.data());
-  };
-  if (threads == 1 || batches < 2) {
+    for (int k = 0; k < parts; ++k) part_solved_[k].store(0, std::memory_order_relaxed);
+    box_run_.resize(static_cast<size_t>(batches) * 5 * kBoxSolveRows);
+  }
+  // The ring holds the 2m + 1 rows around each row of one batch and the row before them.
+  const int ring_rows = 2 * m + 2 + kBoxSolveRows;
+  const auto run_part = [&](int k) {
+    const int x0 = k == 0 ? 0 : k * w / parts / 16 * 16, x1 = k + 1 == parts ? w : (k + 1) * w / parts / 16 * 16;
+    int lo, hi;
+    box_slid_columns(w, m, x0, x1, &lo, &hi);
+    Scratch& s = scratch_[static_cast<size_t>(k)];
+    for (auto& r : s.ring) grow(&r, ring_rows * w);
+    for (int p = 0; p < 5; ++p) grow(&s.vsum[p], w);
+    grow(&s.box_scratch, static_cast<int>(box_rows_scratch(m)));
+    grow(&s.ptrs, 5 * std::max(m, 1));
+    const auto ring = [&](int p, int q) -> float* { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
+    double* const vsum[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
     for (int j = 0; j < batches; ++j) {
-      make_rows(last_row(j - 1) + 1, last_row(j) + 1);
-      solve_batch(j);
-    }
-    return;
-  }
-  // Several threads: a pipeline. Thread 0 solves batch j while the others make stage j + 1,
-  // split into contiguous rows. Thread 0 makes none: a batch's box_rows_f64 costs nearly as
-  // much as its 8 matrix rows (27 % and 35 % of a one-thread pair in perf on real frames), and
-  // with rows to make as well it was the one the others waited for. The same
-  // rows and batches as one thread, in the same order per row and per batch: the same bits.
-  const auto share = [&](int j, int t, int* q0, int* q1) {  // helper t's rows of stage j
-    const int lo = last_row(j - 1) + 1, n = last_row(j) + 1 - lo;
-    size_t b, e;
-    chunk_range(static_cast<size_t>(n), threads - 1, t - 1, &b, &e);
-    *q0 = lo + static_cast<int>(b);
-    *q1 = lo + static_cast<int>(e);
-  };
-  std::atomic<int> solved{0};  // batches solved
-  if (stage_made_size_ < threads) {
-    stage_made_.reset(new std::atomic<int>[static_cast<size_t>(threads)]);
-    stage_made_size_ = threads;
-  }
-  std::atomic<int>* made = stage_made_.get();  // stages each thread has made its rows of
-  for (int t = 0; t < threads; ++t) made[t].store(0, std::memory_order_relaxed);
-  pool_->parallel_for(static_cast<size_t>(threads), [&](size_t tb, size_t te, int) {
-    for (size_t tt = tb; tt < te; ++tt) {
-      const int t = static_cast<int>(tt);
-      for (int j = 0; j < batches; ++j) {
-        if (t == 0) {
-          for (int o = 1; o < threads; ++o) wait_for_at_least(made[o], j + 1);
-          solve_batch(j);
-          solved.store(j + 1, std::memory_order_release);
-          continue;
-        }
-        int q0, q1;
-        share(j, t, &q0, &q1);
-        wait_for_at_least(solved, j - 1);  // stage j overwrites the ring rows batch j - 2 read
-        make_rows(q0, q1);
-        made[t].store(j + 1, std::memory_order_release);
+      for (int q = last_row(j - 1) + 1; q <= last_row(j); ++q) {
+        float* const out[5] = {ring(0, q), ring(1, q), ring(2, q), ring(3, q), ring(4, q)};
+        update_matrix_row(q, out, lo, hi);
       }
+      if (j == 0) {  // the vertical sums before row 0, from matrix rows 0 .. m - 1
+        if (m == 0) {
+          for (int p = 0; p < 5; ++p) std::fill(vsum[p] + lo, vsum[p] + hi, 0.0);
+        } else {
+          for (int p = 0; p < 5; ++p)
+            for (int q = 0; q < m; ++q) s.ptrs[static_cast<size_t>(p * m + q)] = ring(p, std::min(q, h - 1)) + lo;
+          double* const at_lo[5] = {vsum[0] + lo, vsum[1] + lo, vsum[2] + lo, vsum[3] + lo, vsum[4] + lo};
+          t_->vsum_init_f64(at_lo, s.ptrs.data(), m, hi - lo);
+        }
+      }
+      const int y0 = j * kBoxSolveRows, rows = std::min(kBoxSolveRows, h - y0);
+      const float* add[5 * kBoxSolveRows];
+      const float* sub[5 * kBoxSolveRows];
+      float* bu[kBoxSolveRows];
+      float* bv[kBoxSolveRows];
+      for (int i = 0; i < rows; ++i) {
+        const int y = y0 + i;
+        for (int p = 0; p < 5; ++p) {
+          add[p * rows + i] = ring(p, std::min(y + m, h - 1));
+          sub[p * rows + i] = ring(p, std::max(y - m - 1, 0));
+        }
+        bu[i] = nu_.row(y);
+        bv[i] = nv_.row(y);
+      }
+      const BoxSpan span{x0, x1, parts > 1 ? box_run_.data() + static_cast<ptrdiff_t>(j) * 5 * kBoxSolveRows : nullptr};
+      if (k > 0) wait_for_at_least(part_solved_[k - 1], j + 1);
+      t_->box_rows_f64(vsum, add, sub, rows, m, scale, bu, bv, w, span, s.box_scratch.data());
+      if (parts > 1) part_solved_[k].store(j + 1, std::memory_order_release);
     }
-  });
+  };
+  if (parts == 1) {
+    run_part(0);
+  } else {
+    // One part per thread (parts <= threads); a thread with several runs them in order, and
+    // part k only waits for part k - 1, so no order of threads deadlocks.
+    pool_->parallel_for(static_cast<size_t>(parts), [&](size_t b, size_t e, int) {
+      for (size_t k = b; k < e; ++k) run_part(static_cast<int>(k));
+    });
+  }
+  std::swap(u_, nu_);
+  std::swap(v_, nv_);
 }
 
 bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {

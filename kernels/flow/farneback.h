@@ -114,11 +114,12 @@ class FarnebackFlow {
   void solve_levels(const FarnebackParams& params, FloatPlane u, FloatPlane v);
   void build_level_image(const Plane& full, const Level& level, Plane* out);
   void poly_expand(const Plane& img, Plane* r);
-  // FarnebackUpdateMatrices of row y (current level, current flow) into `out`.
-  void update_matrix_row(int y, float* const out[5]) const;
+  // FarnebackUpdateMatrices of row y (current level, current flow) into `out`, columns
+  // [x_begin, x_end).
+  void update_matrix_row(int y, float* const out[5], int x_begin, int x_end) const;
   // One Farneback iteration at the current level: (u_, v_) -> new flow in (u_, v_).
   void iterate(int m, float scale, const float* kernel);
-  // The same iteration with OpenCV's running float64 box sums (matrices stored as planes).
+  // The same iteration with OpenCV's running float64 box sums, columns split over threads.
   void iterate_opencv_box(int m, int winsize);
 
   const FarnebackRowTable* rows_ = nullptr;
@@ -137,9 +138,11 @@ class FarnebackFlow {
   const Plane* r1_ = nullptr;
   Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
   Plane nu_, nv_;          // the flow an iteration writes
-  // The OpenCV-compatible box's pipeline over threads: stages of matrix rows each thread made.
-  std::unique_ptr<std::atomic<int>[]> stage_made_;
-  int stage_made_size_ = 0;
+  // The OpenCV-compatible box over threads: batches each column part has solved, and per
+  // batch the horizontal running sums handed from one part to the next (BoxSpan::run).
+  std::unique_ptr<std::atomic<int>[]> part_solved_;
+  int part_solved_size_ = 0;
+  std::vector<double> box_run_;
   std::vector<Level> levels_;  // [0] full resolution ... [back] coarsest
   double level_key_[6] = {-1, -1, -1, -1, -1, -1};
   std::vector<float> window_;  // Gaussian window weights (gaussian_window only)

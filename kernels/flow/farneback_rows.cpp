@@ -21,7 +21,7 @@ void poly_horizontal(const float* t0, const float* t1, const float* t2, const fl
                      const float* xxg, int pn, const double ig[4], float* const out[5], int n) {
   fs::poly_horizontal(t0, t1, t2, g, xg, xxg, pn, ig, out, 0, n);
 }
-void update_matrices(const FlowMatricesRow& row) { fs::update_matrices(row, 0, row.width); }
+void update_matrices(const FlowMatricesRow& row) { fs::update_matrices(row, row.x_begin, row.x_end); }
 void box_vertical(const float* const* rows, int m, float* const out[5], int n) {
   fs::box_vertical(rows, m, out, 0, n);
 }

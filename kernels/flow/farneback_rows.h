@@ -23,6 +23,20 @@ struct FlowMatricesRow {
   const float* v;
   float* m[5];            // output: G11, G12, G22, h1, h2 of this row
   int width, height, y;
+  // Columns made, [x_begin, x_end) within [0, width): a thread's share of the row (the
+  // OpenCV-compatible box splits columns over threads). SIMD variants take their aligned
+  // loads where x_begin is a multiple of 16.
+  int x_begin = 0, x_end = 0;
+};
+
+// The columns one box_rows_f64 call solves, [x0, x1) of rows of n pixels, and its running
+// sums' hand-over: when x0 > 0, run[p * kBoxSolveRows + j] holds plane p's horizontal running
+// sum of row j after column x0 - 1 (from the call solving the columns to the left); when run is
+// not null the call leaves there the sums after column x1 - 1. Chained calls over adjacent
+// spans give the bits of one call over the whole row.
+struct BoxSpan {
+  int x0, x1;
+  double* run;
 };
 
 struct FarnebackRowTable {
@@ -56,18 +70,19 @@ struct FarnebackRowTable {
   // vsum[p][x] = float64(rows[p][0][x] * float(m + 2)) + rows[p][1..m-1][x]
   // (rows holds 5 x m row pointers), the vertical sums before row 0.
   void (*vsum_init_f64)(double* const vsum[5], const float* const* rows, int m, int n);
-  // Then `rows` image rows at once (1..kBoxSolveRows): vsum[p] (n values) holds the vertical
-  // sums of the row before the first and ends holding the last row's. Row j slides them,
+  // Then `rows` image rows at once (1..kBoxSolveRows): vsum[p] holds the vertical sums of the
+  // row before the first and ends holding the last row's, on the columns box_slid_columns
+  // gives for the span (only those are read or written). Row j slides them,
   // vsum[p][x] += float64(add[p * rows + j][x] - sub[p * rows + j][x]) (the difference in
-  // float32, as OpenCV: farneback_scalar::vsum_slide_f64), then takes the
-  // horizontal running sums (m + 1 replicated values beyond both ends) and the float64 2x2
-  // solve into u[j], v[j]: row by row vsum_slide_f64's, box_hsum_f64's and solve_f64's
-  // operations in their order (farneback_scalar). SIMD variants run rows in vector lanes
-  // through transposed tiles, since a running sum is sequential along x, and keep the sums
-  // of a few columns at a time in an L1-sized ring. `scratch` holds box_rows_scratch(n, m)
-  // doubles.
+  // float32, as OpenCV: farneback_scalar::vsum_slide_f64), then takes the horizontal running
+  // sums (replicated values beyond both ends of the row) and the float64 2x2 solve into
+  // u[j], v[j] on the span's columns: row by row OpenCV's operations in their order
+  // (farneback_scalar::box_rows_f64). SIMD variants run rows in vector lanes through
+  // transposed tiles, since a running sum is sequential along x, and keep the sums of a few
+  // columns at a time in an L1-sized ring. `scratch` holds box_rows_scratch(m) doubles.
   void (*box_rows_f64)(double* const vsum[5], const float* const* add, const float* const* sub, int rows, int m,
-                       double scale, float* const* u, float* const* v, int n, double* scratch);
+                       double scale, float* const* u, float* const* v, int n, const BoxSpan& span,
+                       double* scratch);
   // Bilinear resampling along a row (cv::resize's INTER_LINEAR taps, kernels/common/linear_taps.h):
   // out[x] = src[i] where frac[x] == 0, else src[i] * (1 - f) + src[i + 1] * f, i = index[x].
   // SIMD variants read src[i + 1] even where f == 0 (then discarded): src[i + 1] must be readable.
@@ -90,10 +105,15 @@ inline int box_ring_columns(int m) {
   while (c < 2 * m + 2 + 32) c *= 2;
   return c;
 }
-inline size_t box_rows_scratch(int n, int m) {
-  const size_t reference = static_cast<size_t>(5 * (n + 2 * m + 2) + 5 * n);
-  const size_t lanes = static_cast<size_t>(5 * box_ring_columns(m) + 2 * 16) * kBoxSolveRows;
-  return std::max(reference, lanes);
+inline size_t box_rows_scratch(int m) {
+  return static_cast<size_t>(5 * box_ring_columns(m) + 2 * 16) * kBoxSolveRows;
+}
+// The columns of the vertical sums (and so of the matrix rows) a box_rows_f64 call over
+// [x0, x1) reads: the window's m + 1 columns beyond each end, widened to multiples of 16
+// (the SIMD variants make columns 16 at a time from aligned loads), within [0, n).
+inline void box_slid_columns(int n, int m, int x0, int x1, int* lo, int* hi) {
+  *lo = x0 == 0 ? 0 : std::max(0, (x0 - m - 1) / 16 * 16);
+  *hi = x1 == n ? n : std::min(n, (x1 + m + 15) / 16 * 16);
 }
 
 const FarnebackRowTable& farneback_rows_reference();
@@ -291,57 +311,50 @@ inline void vsum_slide_f64(double* const dst[5], const double* const src[5], con
     for (int x = begin; x < end; ++x) dst[p][x] = src[p][x] + static_cast<double>(add[p][x] - sub[p][x]);
 }
 
-// The horizontal running sums of one row's 5 vertical sums (extended by m + 1 replicated
-// values on each side) into g[p][x]: OpenCV's order, sequential along x.
-inline void box_hsum_f64(const double* const vs[5], int m, double* const g[5], int n) {
-  double run[5];
-  for (int p = 0; p < 5; ++p) {
-    run[p] = vs[p][0] * (m + 2);
-    for (int x = 1; x < m; ++x) run[p] += vs[p][x];
-  }
-  for (int x = 0; x < n; ++x)
+// The horizontal running sums of one row's 5 vertical sums vs (replicated beyond [0, n): OpenCV
+// extends the row by m + 1 copies of its end values) into run after column x1 - 1, from run
+// after column x0 - 1 (or, with x0 == 0, the sums before column 0): OpenCV's order,
+// sequential along x. Column x's sums go to solve(x, run).
+template <class Solve>
+inline void box_hsum_f64(const double* const vs[5], int m, int n, int x0, int x1, double run[5], const Solve& solve) {
+  const auto at = [&](int p, int x) { return vs[p][std::min(std::max(x, 0), n - 1)]; };
+  if (x0 == 0)
     for (int p = 0; p < 5; ++p) {
-      run[p] += vs[p][x + m] - vs[p][x - m - 1];
-      g[p][x] = run[p];
+      run[p] = at(p, 0) * (m + 2);
+      for (int x = 1; x < m; ++x) run[p] += at(p, x);
     }
+  for (int x = x0; x < x1; ++x) {
+    for (int p = 0; p < 5; ++p) run[p] += at(p, x + m) - at(p, x - m - 1);
+    solve(x, run);
+  }
 }
 
-// OpenCV's float64 2x2 solve of the box sums g (scaled by `scale`) into the flow row.
-inline void solve_f64(const double* const g[5], double scale, float* u, float* v, int begin, int end) {
-  for (int x = begin; x < end; ++x) {
-    const double g11 = g[0][x] * scale, g12 = g[1][x] * scale, g22 = g[2][x] * scale, h1 = g[3][x] * scale,
-                 h2 = g[4][x] * scale;
-    const double idet = 1.0 / (g11 * g22 - g12 * g12 + 1e-3);
-    u[x] = static_cast<float>((g11 * h2 - g12 * h1) * idet);
-    v[x] = static_cast<float>((g22 * h1 - g12 * h2) * idet);
-  }
+// OpenCV's float64 2x2 solve of one pixel's box sums g (scaled by `scale`).
+inline void solve_f64(const double g[5], double scale, float* u, float* v) {
+  const double g11 = g[0] * scale, g12 = g[1] * scale, g22 = g[2] * scale, h1 = g[3] * scale, h2 = g[4] * scale;
+  const double idet = 1.0 / (g11 * g22 - g12 * g12 + 1e-3);
+  *u = static_cast<float>((g11 * h2 - g12 * h1) * idet);
+  *v = static_cast<float>((g22 * h1 - g12 * h2) * idet);
 }
 
 inline void box_rows_f64(double* const vsum[5], const float* const* add, const float* const* sub, int rows, int m,
-                         double scale, float* const* u, float* const* v, int n, double* scratch) {
-  const int ext = n + 2 * (m + 1);
-  double* e[5];
-  double* g[5];
-  for (int p = 0; p < 5; ++p) {
-    e[p] = scratch + static_cast<ptrdiff_t>(p) * ext + (m + 1);
-    g[p] = scratch + static_cast<ptrdiff_t>(5) * ext + static_cast<ptrdiff_t>(p) * n;
-  }
+                         double scale, float* const* u, float* const* v, int n, const BoxSpan& span, double*) {
+  int lo, hi;
+  box_slid_columns(n, m, span.x0, span.x1, &lo, &hi);
   for (int j = 0; j < rows; ++j) {
     const float* const a[5] = {add[j], add[rows + j], add[2 * rows + j], add[3 * rows + j], add[4 * rows + j]};
     const float* const b[5] = {sub[j], sub[rows + j], sub[2 * rows + j], sub[3 * rows + j], sub[4 * rows + j]};
     const double* const src[5] = {vsum[0], vsum[1], vsum[2], vsum[3], vsum[4]};
-    vsum_slide_f64(vsum, src, a, b, 0, n);
-    for (int p = 0; p < 5; ++p) {
-      std::copy(vsum[p], vsum[p] + n, e[p]);
-      for (int i = 1; i <= m + 1; ++i) {
-        e[p][-i] = e[p][0];
-        e[p][n - 1 + i] = e[p][n - 1];
-      }
-    }
-    const double* const ce[5] = {e[0], e[1], e[2], e[3], e[4]};
-    box_hsum_f64(ce, m, g, n);
-    const double* const cg[5] = {g[0], g[1], g[2], g[3], g[4]};
-    solve_f64(cg, scale, u[j], v[j], 0, n);
+    vsum_slide_f64(vsum, src, a, b, lo, hi);
+    double run[5] = {0, 0, 0, 0, 0};
+    if (span.x0 > 0)
+      for (int p = 0; p < 5; ++p) run[p] = span.run[p * kBoxSolveRows + j];
+    float* const uj = u[j];
+    float* const vj = v[j];
+    box_hsum_f64(src, m, n, span.x0, span.x1, run,
+                 [&](int x, const double* g) { solve_f64(g, scale, uj + x, vj + x); });
+    if (span.run != nullptr)
+      for (int p = 0; p < 5; ++p) span.run[p * kBoxSolveRows + j] = run[p];
   }
 }
 

@@ -183,11 +183,12 @@ void update_matrices(const FlowMatricesRow& a) {
   const fv one(1.0f), half(0.5f), quarter(0.25f), fzero(0.0f), fy_row(static_cast<float>(a.y));
   const fv fwm1(static_cast<float>(w - 1)), fhm1(static_cast<float>(a.height - 1));
   const bool rows_inside = a.y >= 1 && a.y + 2 <= a.height;  // rows y-1 .. y+1 exist
-  // Every R1 row on a 64-byte boundary (plane widths a multiple of 16): AVX-512's aligned taps.
-  bool aligned_rows = std::is_same<Arch, xsimd::avx512bw>::value && a.r1_stride % kL == 0;
+  // Every R1 row on a 64-byte boundary (plane widths a multiple of 16) and the vectors' columns
+  // too: AVX-512's aligned taps.
+  bool aligned_rows = std::is_same<Arch, xsimd::avx512bw>::value && a.r1_stride % kL == 0 && a.x_begin % kL == 0;
   for (int p = 0; p < 5; ++p) aligned_rows = aligned_rows && reinterpret_cast<uintptr_t>(a.r1[p]) % 64 == 0;
-  int x = 0;
-  for (; x + kL <= w; x += kL) {
+  int x = a.x_begin;
+  for (; x + kL <= a.x_end; x += kL) {
     fv scale(row_scale);
     if (x < fs::kBorder || x + kL > w - fs::kBorder) {
       for (int i = 0; i < kL; ++i) lane_scale[i] = fs::border_scale(x + i, a.y, w, a.height);
@@ -297,7 +298,7 @@ void update_matrices(const FlowMatricesRow& a) {
     (r4 * r2 + r6 * r3).store_unaligned(a.m[3] + x);
     (r6 * r2 + r5 * r3).store_unaligned(a.m[4] + x);
   }
-  fs::update_matrices(a, x, w);
+  fs::update_matrices(a, x, a.x_end);
 }
 
 void box_vertical(const float* const* rows, int m, float* const out[5], int n) {
@@ -374,7 +375,8 @@ void vsum_init_f64(double* const vsum[5], const float* const* rows, int m, int n
 // vectors, each lane doing box_hsum_f64 / solve_f64's operations in their order, and every kL
 // solved columns are transposed back into the rows.
 void box_rows_lanes(double* const vsum[5], const float* const* add, const float* const* sub, int rows, int first,
-                    int m, double scale, float* const* u, float* const* v, int n, double* scratch) {
+                    int m, double scale, float* const* u, float* const* v, int n, const BoxSpan& span,
+                    double* scratch) {
   using dv = xsimd::batch<double, Arch>;
   constexpr int kD = static_cast<int>(dv::size);
   const int ring = box_ring_columns(m), wrap = ring - 1;
@@ -383,29 +385,31 @@ void box_rows_lanes(double* const vsum[5], const float* const* add, const float*
   double* ucol = scratch + static_cast<ptrdiff_t>(5) * ring * kD;  // kL solved columns
   double* vcol = ucol + static_cast<ptrdiff_t>(kL) * kD;
   const auto slot = [&](int p, int x) { return col[p] + static_cast<ptrdiff_t>(x & wrap) * kD; };
-  int made = 0;  // columns [0, made) are in the ring (the newest `ring` of them)
+  int lo, hi;
+  box_slid_columns(n, m, span.x0, span.x1, &lo, &hi);
+  int made = lo;  // columns [lo, made) are in the ring (the newest `ring` of them)
   const auto make_columns = [&]() {
     const int x0 = made;
-    if (x0 + kL <= n) {
+    if (x0 + kL <= hi) {
       for (int p = 0; p < 5; ++p) {
         const float* const* ap = add + p * rows + first;
         const float* const* sp = sub + p * rows + first;
-        dv lo = dv::load_unaligned(vsum[p] + x0), hi = dv::load_unaligned(vsum[p] + x0 + kD);
+        dv lo_sum = dv::load_unaligned(vsum[p] + x0), hi_sum = dv::load_unaligned(vsum[p] + x0 + kD);
         dv tl[kD], th[kD];
         for (int j = 0; j < kD; ++j) {
-          // 2 kD rows per plane advance together here; with the matrices stored as planes (the
-          // multi-threaded sweep) they are too many streams for the hardware prefetcher.
+          // 2 kD rows per plane advance together here: too many streams for the hardware
+          // prefetcher.
           __builtin_prefetch(ap[j] + x0 + 4 * kL);
           __builtin_prefetch(sp[j] + x0 + 4 * kL);
           dv a, b;
           simd::to_double_halves<Arch>(ld(ap[j] + x0) - ld(sp[j] + x0), &a, &b);
-          lo = lo + a;
-          hi = hi + b;
-          tl[j] = lo;
-          th[j] = hi;
+          lo_sum = lo_sum + a;
+          hi_sum = hi_sum + b;
+          tl[j] = lo_sum;
+          th[j] = hi_sum;
         }
-        lo.store_unaligned(vsum[p] + x0);
-        hi.store_unaligned(vsum[p] + x0 + kD);
+        lo_sum.store_unaligned(vsum[p] + x0);
+        hi_sum.store_unaligned(vsum[p] + x0 + kD);
         simd::transpose_square<Arch>(tl);
         simd::transpose_square<Arch>(th);
         for (int i = 0; i < kD; ++i) {
@@ -417,7 +421,7 @@ void box_rows_lanes(double* const vsum[5], const float* const* add, const float*
       return;
     }
     for (int p = 0; p < 5; ++p)  // the last columns of a row, one at a time
-      for (int x = x0; x < n; ++x) {
+      for (int x = x0; x < hi; ++x) {
         double s = vsum[p][x];
         for (int j = 0; j < kD; ++j) {
           s = s + static_cast<double>(add[p * rows + first + j][x] - sub[p * rows + first + j][x]);
@@ -425,9 +429,9 @@ void box_rows_lanes(double* const vsum[5], const float* const* add, const float*
         }
         vsum[p][x] = s;
       }
-    made = n;
+    made = hi;
   };
-  // Column x of plane p, x in [-(m + 1), n + m + 1): replicated beyond the row's ends.
+  // Column x of plane p, x in [x0 - (m + 1), x1 + m): replicated beyond the row's ends.
   const auto at = [&](int p, int x) {
     const int c = std::min(std::max(x, 0), n - 1);
     while (made <= c) make_columns();
@@ -438,14 +442,15 @@ void box_rows_lanes(double* const vsum[5], const float* const* add, const float*
       const double* fc = pl == 0 ? ucol : vcol;
       float* const* out = pl == 0 ? u + first : v + first;
       if (count == kL) {
-        dv lo[kD], hi[kD];
+        dv lo_half[kD], hi_half[kD];
         for (int i = 0; i < kD; ++i) {
-          lo[i] = dv::load_unaligned(fc + static_cast<ptrdiff_t>(i) * kD);
-          hi[i] = dv::load_unaligned(fc + static_cast<ptrdiff_t>(kD + i) * kD);
+          lo_half[i] = dv::load_unaligned(fc + static_cast<ptrdiff_t>(i) * kD);
+          hi_half[i] = dv::load_unaligned(fc + static_cast<ptrdiff_t>(kD + i) * kD);
         }
-        simd::transpose_square<Arch>(lo);
-        simd::transpose_square<Arch>(hi);
-        for (int j = 0; j < kD; ++j) simd::from_double_halves<Arch>(lo[j], hi[j]).store_unaligned(out[j] + x0);
+        simd::transpose_square<Arch>(lo_half);
+        simd::transpose_square<Arch>(hi_half);
+        for (int j = 0; j < kD; ++j)
+          simd::from_double_halves<Arch>(lo_half[j], hi_half[j]).store_unaligned(out[j] + x0);
         continue;
       }
       for (int i = 0; i < count; ++i)
@@ -453,10 +458,14 @@ void box_rows_lanes(double* const vsum[5], const float* const* add, const float*
     }
   };
   dv run[5];
-  const dv taps0(static_cast<double>(m + 2));
-  for (int p = 0; p < 5; ++p) {
-    run[p] = at(p, 0) * taps0;
-    for (int x = 1; x < m; ++x) run[p] = run[p] + at(p, x);
+  if (span.x0 == 0) {
+    const dv taps0(static_cast<double>(m + 2));
+    for (int p = 0; p < 5; ++p) {
+      run[p] = at(p, 0) * taps0;
+      for (int x = 1; x < m; ++x) run[p] = run[p] + at(p, x);
+    }
+  } else {
+    for (int p = 0; p < 5; ++p) run[p] = dv::load_unaligned(span.run + p * kBoxSolveRows + first);
   }
   const dv s(scale), reg(1e-3), one(1.0);
   const auto solve = [&](int i) {  // the running sums' flow into solved column i
@@ -467,9 +476,9 @@ void box_rows_lanes(double* const vsum[5], const float* const* add, const float*
   };
   // Blocks of kL columns; the columns a block reads are made first, so blocks away from the
   // row's ends read the ring directly (no clamping, no check per load: 17 % faster).
-  for (int xb = 0; xb < n; xb += kL) {
-    const int xe = std::min(n, xb + kL);
-    while (made < std::min(n, xe + m)) make_columns();
+  for (int xb = span.x0; xb < span.x1; xb += kL) {
+    const int xe = std::min(span.x1, xb + kL);
+    while (made < std::min(hi, xe + m)) make_columns();
     if (xb >= m + 1 && xe + m <= n) {
       for (int x = xb; x < xe; ++x) {
         for (int p = 0; p < 5; ++p)
@@ -482,17 +491,20 @@ void box_rows_lanes(double* const vsum[5], const float* const* add, const float*
         solve(x - xb);
       }
     }
-    if (xe - xb == kL) flush(xb, kL);
+    flush(xb, xe - xb);
   }
-  if (n % kL != 0) flush(n - n % kL, n % kL);
+  while (made < hi) make_columns();  // every slid column (narrower vectors stop short of it)
+  if (span.run != nullptr)
+    for (int p = 0; p < 5; ++p) run[p].store_unaligned(span.run + p * kBoxSolveRows + first);
 }
 
 void box_rows_f64(double* const vsum[5], const float* const* add, const float* const* sub, int rows, int m,
-                  double scale, float* const* u, float* const* v, int n, double* scratch) {
+                  double scale, float* const* u, float* const* v, int n, const BoxSpan& span, double* scratch) {
   constexpr int kD = static_cast<int>(xsimd::batch<double, Arch>::size);
   int first = 0;
   if constexpr (kD > 1) {
-    for (; first + kD <= rows; first += kD) box_rows_lanes(vsum, add, sub, rows, first, m, scale, u, v, n, scratch);
+    for (; first + kD <= rows; first += kD)
+      box_rows_lanes(vsum, add, sub, rows, first, m, scale, u, v, n, span, scratch);
   }
   if (first == rows) return;
   // Leftover rows, one at a time as the reference does them.
@@ -504,7 +516,8 @@ void box_rows_f64(double* const vsum[5], const float* const* add, const float* c
       ra[p * left + j] = add[p * rows + first + j];
       rs[p * left + j] = sub[p * rows + first + j];
     }
-  fs::box_rows_f64(vsum, ra, rs, left, m, scale, u + first, v + first, n, scratch);
+  const BoxSpan rest{span.x0, span.x1, span.run == nullptr ? nullptr : span.run + first};
+  fs::box_rows_f64(vsum, ra, rs, left, m, scale, u + first, v + first, n, rest, scratch);
 }
 
 void resample_row(const float* src, const int32_t* index, const float* frac, float* out, int n) {

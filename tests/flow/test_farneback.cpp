@@ -47,7 +47,8 @@ Flow run(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, in
 TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
   struct Case { int w, h; bool gaussian; int poly_n; bool opencv_sums; };
   for (const Case c : {Case{16, 16, false, 5, true}, Case{37, 23, false, 5, true}, Case{80, 64, true, 7, true},
-                       Case{160, 128, false, 5, true}, Case{160, 128, false, 5, false}, Case{37, 23, false, 7, false}}) {
+                       Case{160, 128, false, 5, true}, Case{160, 128, false, 5, false}, Case{37, 23, false, 7, false},
+                       Case{283, 41, false, 5, true}}) {
     const auto a = texture(c.w, c.h, 0, 0, 1), b = texture(c.w, c.h, 1.3, -0.7, 1);
     FarnebackParams p;
     p.gaussian_window = c.gaussian;

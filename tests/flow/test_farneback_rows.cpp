@@ -172,7 +172,7 @@ TEST(FarnebackRows, BoxRowsMatchTheReferenceOnEveryIsa) {
             add.push_back(in.add[static_cast<size_t>(i)].data());
             sub.push_back(in.sub[static_cast<size_t>(i)].data());
           }
-          std::vector<double> scratch(box_rows_scratch(n, m), -3.0);
+          std::vector<double> scratch(box_rows_scratch(m), -3.0);
           const double scale = 1.0 / ((2 * m + 1) * (2 * m + 1));
           // Runs one variant from the start sums: the flow rows, then the final sums.
           const auto run = [&](const FarnebackRowTable& t, std::vector<std::vector<float>>* flow, std::vector<double>* sums) {
@@ -185,7 +185,30 @@ TEST(FarnebackRows, BoxRowsMatchTheReferenceOnEveryIsa) {
               u.push_back((*flow)[static_cast<size_t>(j)].data());
               v.push_back((*flow)[static_cast<size_t>(rows + j)].data());
             }
-            t.box_rows_f64(vs, add.data(), sub.data(), rows, m, scale, u.data(), v.data(), n, scratch.data());
+            t.box_rows_f64(vs, add.data(), sub.data(), rows, m, scale, u.data(), v.data(), n, BoxSpan{0, n, nullptr},
+                           scratch.data());
+          };
+          // The same row split into spans at `cuts` (multiples of 16, as the flow splits
+          // columns over threads), each span with its own copy of the vertical sums and the
+          // running sums handed on: the whole row's flow bits, and each copy holds the whole
+          // row's sums on the columns it slides.
+          const auto run_split = [&](const FarnebackRowTable& t, const std::vector<int>& cuts,
+                                     std::vector<std::vector<float>>* flow, std::vector<std::vector<double>>* sums) {
+            flow->assign(static_cast<size_t>(2 * rows), std::vector<float>(static_cast<size_t>(n), -7.0f));
+            std::vector<float*> u, v;
+            for (int j = 0; j < rows; ++j) {
+              u.push_back((*flow)[static_cast<size_t>(j)].data());
+              v.push_back((*flow)[static_cast<size_t>(rows + j)].data());
+            }
+            std::vector<double> hand_over(5 * kBoxSolveRows, -5.0);
+            sums->clear();
+            for (size_t k = 0; k + 1 < cuts.size(); ++k) {
+              sums->push_back(in.start);
+              double* vs[5];
+              for (int p = 0; p < 5; ++p) vs[p] = sums->back().data() + static_cast<ptrdiff_t>(p) * n;
+              t.box_rows_f64(vs, add.data(), sub.data(), rows, m, scale, u.data(), v.data(), n,
+                             BoxSpan{cuts[k], cuts[k + 1], hand_over.data()}, scratch.data());
+            }
           };
           std::vector<std::vector<float>> want, got;
           std::vector<double> want_sums, got_sums;
@@ -220,6 +243,28 @@ TEST(FarnebackRows, BoxRowsMatchTheReferenceOnEveryIsa) {
                   << isa_name(isa) << " box_rows n=" << n << " m=" << m << " rows=" << rows << " degenerate "
                   << degenerate << " out row " << j;
           }
+          if (n < 32) continue;
+          std::vector<std::vector<int>> splits = {{0, 16, n}, {0, n / 32 * 16, n}};
+          if (n >= 64) splits.push_back({0, 16, 32, n / 16 * 16 == n ? n - 16 : n / 16 * 16, n});
+          std::vector<const FarnebackRowTable*> tables = {&farneback_rows_reference()};
+          for (Isa isa : available_isas()) tables.push_back(&farneback_rows_for(isa));
+          for (const auto& cuts : splits)
+            for (const FarnebackRowTable* t : tables) {
+              std::vector<std::vector<double>> part_sums;
+              run_split(*t, cuts, &got, &part_sums);
+              for (int j = 0; j < 2 * rows; ++j)
+                ASSERT_TRUE(same_bits(want[j].data(), got[j].data(), n))
+                    << "split at " << cuts[1] << " n=" << n << " m=" << m << " rows=" << rows << " out row " << j;
+              for (size_t k = 0; k + 1 < cuts.size(); ++k) {
+                int lo, hi;
+                box_slid_columns(n, m, cuts[k], cuts[k + 1], &lo, &hi);
+                for (int p = 0; p < 5; ++p)
+                  ASSERT_EQ(0, std::memcmp(want_sums.data() + p * n + lo, part_sums[k].data() + p * n + lo,
+                                           static_cast<size_t>(hi - lo) * sizeof(double)))
+                      << "split sums, part " << k << " n=" << n << " m=" << m << " rows=" << rows << " plane " << p
+                      << " table " << (std::find(tables.begin(), tables.end(), t) - tables.begin()) << " lo " << lo << " hi " << hi;
+              }
+            }
         }
 }
 
@@ -271,6 +316,7 @@ void check_update(int w, int h, float flow_scale, uint32_t seed, float offset = 
   }
   std::vector<float> want(5 * size), got(5 * size);
   for (Isa isa : available_isas()) {
+    std::fill(got.begin(), got.end(), -9.0f);
     for (int y = 0; y < h; ++y) {
       FlowMatricesRow row;
       for (int p = 0; p < 5; ++p) {
@@ -283,9 +329,18 @@ void check_update(int w, int h, float flow_scale, uint32_t seed, float offset = 
       row.width = w;
       row.height = h;
       row.y = y;
+      row.x_begin = 0;
+      row.x_end = w;
       for (int p = 0; p < 5; ++p) row.m[p] = want.data() + p * size + static_cast<size_t>(y) * w;
       farneback_rows_reference().update_matrices(row);
+      // The SIMD variant in column ranges (a thread's share of the row; cuts at multiples of
+      // 16 and odd ones): the same bits.
       for (int p = 0; p < 5; ++p) row.m[p] = got.data() + p * size + static_cast<size_t>(y) * w;
+      const int cut = std::min(w, (y % 3) * 16 + (y % 2) * 5);
+      row.x_end = cut;
+      farneback_rows_for(isa).update_matrices(row);
+      row.x_begin = cut;
+      row.x_end = w;
       farneback_rows_for(isa).update_matrices(row);
     }
     ASSERT_EQ(0, std::memcmp(want.data(), got.data(), want.size() * sizeof(float)))
