@@ -81,6 +81,35 @@ void FarnebackFlow::parallel_rows(int rows, const F& fn) {
   pool_->parallel_for(static_cast<size_t>(rows), chunk);
 }
 
+int FarnebackFlow::column_parts(int w) const {
+  // Parts at least 64 columns wide: each adds a halo of 16 to 32 columns to its sweeps.
+  constexpr int kMinPart = 64;
+  const int threads = pool_ ? pool_->threads() : 1;
+  return std::max(1, std::min(threads, w / kMinPart));
+}
+
+int FarnebackFlow::column_part_begin(int k, int parts, int w) {
+  // Multiples of 16: the vector kernels' aligned loads and whole cache lines per part.
+  return k >= parts ? w : k * w / parts / 16 * 16;
+}
+
+template <class F>
+void FarnebackFlow::parallel_columns(int w, const F& fn) {
+  const int parts = column_parts(w);
+  if (static_cast<int>(scratch_.size()) < parts) scratch_.resize(static_cast<size_t>(parts));
+  if (parts == 1) {
+    fn(0, w, scratch_[0]);
+    return;
+  }
+  // parallel_for gives chunk t of `parts` (one part each) to thread t.
+  pool_->parallel_for(static_cast<size_t>(parts), [&](size_t b, size_t e, int) {
+    for (size_t k = b; k < e; ++k) {
+      const int part = static_cast<int>(k);
+      fn(column_part_begin(part, parts, w), column_part_begin(part + 1, parts, w), scratch_[k]);
+    }
+  });
+}
+
 void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane* out) {
   const std::vector<float>& k = lv.blur;
   const int w = lv.w, h = lv.h;
@@ -136,25 +165,33 @@ void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane*
 void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
   const int w = img.w, h = img.h, n = poly_n_;
   for (int p = 0; p < 5; ++p) r[p].resize(w, h);
-  parallel_rows(h, [&](int y0, int y1, Scratch& s) {
+  // Rows [y0, y1), columns [x0, x1): the vertical pass on the columns the horizontal one reads.
+  const auto expand = [&](int y0, int y1, int x0, int x1, Scratch& s) {
     for (auto* v : {&s.a, &s.b, &s.c}) grow(v, w + 2 * n);
     grow(&s.ptrs, 2 * n + 1);
     float* t0 = s.a.data() + n;
     float* t1 = s.b.data() + n;
     float* t2 = s.c.data() + n;
+    const int a = std::max(0, x0 - n), b = std::min(w, x1 + n);
     for (int y = y0; y < y1; ++y) {
       for (int k = 0; k <= n; ++k) {
-        s.ptrs[static_cast<size_t>(n - k)] = img.row(clampi(y - k, h));
-        s.ptrs[static_cast<size_t>(n + k)] = img.row(clampi(y + k, h));
+        s.ptrs[static_cast<size_t>(n - k)] = img.row(clampi(y - k, h)) + a;
+        s.ptrs[static_cast<size_t>(n + k)] = img.row(clampi(y + k, h)) + a;
       }
-      t_->poly_vertical(s.ptrs.data(), poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, t0, t1, t2, w);
-      extend_row(t0, w, n, false);
-      extend_row(t1, w, n, false);
-      extend_row(t2, w, n, false);
-      float* const out[5] = {r[0].row(y), r[1].row(y), r[2].row(y), r[3].row(y), r[4].row(y)};
-      t_->poly_horizontal(t0, t1, t2, poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, poly_ig_, out, w);
+      t_->poly_vertical(s.ptrs.data(), poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, t0 + a, t1 + a, t2 + a,
+                        b - a);
+      for (float* t : {t0, t1, t2})
+        for (int i = 1; i <= n; ++i) {  // replicated beyond the row's ends
+          if (x0 == 0) t[-i] = t[0];
+          if (x1 == w) t[w - 1 + i] = t[w - 1];
+        }
+      float* const out[5] = {r[0].row(y) + x0, r[1].row(y) + x0, r[2].row(y) + x0, r[3].row(y) + x0, r[4].row(y) + x0};
+      t_->poly_horizontal(t0 + x0, t1 + x0, t2 + x0, poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, poly_ig_,
+                          out, x1 - x0);
     }
-  });
+  };
+  if (split_columns_) parallel_columns(w, [&](int x0, int x1, Scratch& s) { expand(0, h, x0, x1, s); });
+  else parallel_rows(h, [&](int y0, int y1, Scratch& s) { expand(y0, y1, 0, w, s); });
 }
 
 void FarnebackFlow::update_matrix_row(int y, float* const out[5], int x_begin, int x_end) const {
@@ -253,7 +290,6 @@ void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
 
 void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   const int w = u_.w, h = u_.h;
-  const int threads = pool_ ? pool_->threads() : 1;
   const double scale = 1.0 / (winsize * winsize);
   nu_.resize(w, h);
   nv_.resize(w, h);
@@ -271,8 +307,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   // operations whichever part slides them, so every split gives one part's bits. The new
   // flow goes to (nu_, nv_): the matrix rows of a part's halo read the neighbour's columns
   // of the old flow, which the neighbour may already have solved.
-  constexpr int kMinPart = 64;
-  const int parts = std::max(1, std::min(threads, w / kMinPart));
+  const int parts = column_parts(w);
   const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
   const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
   if (static_cast<int>(scratch_.size()) < parts) scratch_.resize(static_cast<size_t>(parts));
@@ -287,7 +322,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   // The ring holds the 2m + 1 rows around each row of one batch and the row before them.
   const int ring_rows = 2 * m + 2 + kBoxSolveRows;
   const auto run_part = [&](int k) {
-    const int x0 = k == 0 ? 0 : k * w / parts / 16 * 16, x1 = k + 1 == parts ? w : (k + 1) * w / parts / 16 * 16;
+    const int x0 = column_part_begin(k, parts, w), x1 = column_part_begin(k + 1, parts, w);
     int lo, hi;
     box_slid_columns(w, m, x0, x1, &lo, &hi);
     Scratch& s = scratch_[static_cast<size_t>(k)];
@@ -413,6 +448,7 @@ void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot) {
 
 void FarnebackFlow::setup(const FarnebackParams& p, int W, int H) {
   t_ = rows_ ? rows_ : &farneback_rows();
+  split_columns_ = !p.gaussian_window && p.opencv_box_sums;
   if (poly_n_ != p.poly_n || poly_g_.empty() || poly_sigma_ != p.poly_sigma) {
     farneback_poly_setup(p.poly_n, p.poly_sigma, &poly_g_, &poly_xg_, &poly_xxg_, poly_ig_);
     poly_n_ = p.poly_n;
@@ -472,7 +508,7 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
       // scaled to this level's pixels.
       const LinearTaps& xt = lv.flow_x;
       const LinearTaps& yt = lv.flow_y;
-      parallel_rows(h, [&](int y0, int y1, Scratch& sc) {
+      const auto bring = [&](int y0, int y1, int x0, int x1, Scratch& sc) {  // rows, columns
         for (auto* buf : {&sc.a, &sc.b}) grow(buf, w);
         for (int pl = 0; pl < 2; ++pl) {
           const Plane& src = pl == 0 ? pu_ : pv_;
@@ -480,7 +516,7 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
           // Source rows are Plane rows: the resampler's read one past a row's last tap stays
           // inside the plane or its padding.
           auto resampled_row = [&](int sy, float* o) {
-            t_->resample_row(src.row(sy), xt.index.data(), xt.frac.data(), o, w);
+            t_->resample_row(src.row(sy), xt.index.data() + x0, xt.frac.data() + x0, o + x0, x1 - x0);
           };
           SourceRowCache cache(sc.a.data(), sc.b.data());
           for (int y = y0; y < y1; ++y) {
@@ -489,15 +525,17 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
             const float* r0 = cache.get(sy, resampled_row);
             float* o = d.row(y);
             if (f == 0.0f) {  // clamped edge rows only
-              for (int x = 0; x < w; ++x) o[x] = r0[x] * up;
+              for (int x = x0; x < x1; ++x) o[x] = r0[x] * up;
             } else {
               const float* r1 = cache.get(sy + 1, resampled_row);
               r0 = cache.get(sy, resampled_row);  // may have been evicted by the fetch of sy + 1
-              t_->blend_rows(r0, r1, f, up, o, w);
+              t_->blend_rows(r0 + x0, r1 + x0, f, up, o + x0, x1 - x0);
             }
           }
         }
-      });
+      };
+      if (split_columns_) parallel_columns(w, [&](int x0, int x1, Scratch& sc) { bring(0, h, x0, x1, sc); });
+      else parallel_rows(h, [&](int y0, int y1, Scratch& sc) { bring(y0, y1, 0, w, sc); });
     } else if (p.use_initial_flow) {
       // Area-average the given full-resolution flow down to this level, scaled.
       const double fx = static_cast<double>(W) / w, fy = static_cast<double>(H) / h;

@@ -97,6 +97,18 @@ class FarnebackFlow {
   // fn(row_begin, row_end, scratch) over contiguous row chunks, one per thread.
   template <class F>
   void parallel_rows(int rows, const F& fn);
+  // The OpenCV-compatible box splits each level's columns into parts, part k on thread k
+  // (see iterate_opencv_box); the steps that write what its sweeps read (the polynomial
+  // expansion, the flow brought from the coarser level) split the same way, so each thread
+  // reads what it wrote itself. column_parts(w) parts of a level w wide; part k is
+  // [column_part_begin(k), column_part_begin(k + 1)).
+  int column_parts(int w) const;
+  static int column_part_begin(int k, int parts, int w);
+  // fn(x_begin, x_end, scratch) over the column parts, part k on thread k.
+  template <class F>
+  void parallel_columns(int w, const F& fn);
+  // Whether the current call's sweeps split columns (the OpenCV-compatible box) or rows.
+  bool split_columns_ = false;
   // Everything about one pyramid level that depends only on sizes and parameters, computed
   // once per input size (so a steady stream of frames allocates nothing).
   struct Level {
