@@ -98,16 +98,38 @@ void FarnebackFlow::parallel_columns(int w, const F& fn) {
   const int parts = column_parts(w);
   if (static_cast<int>(scratch_.size()) < parts) scratch_.resize(static_cast<size_t>(parts));
   if (parts == 1) {
-    fn(0, w, scratch_[0]);
+    fn(0, 0, w, scratch_[0]);
     return;
   }
   // parallel_for gives chunk t of `parts` (one part each) to thread t.
   pool_->parallel_for(static_cast<size_t>(parts), [&](size_t b, size_t e, int) {
     for (size_t k = b; k < e; ++k) {
       const int part = static_cast<int>(k);
-      fn(column_part_begin(part, parts, w), column_part_begin(part + 1, parts, w), scratch_[k]);
+      fn(part, column_part_begin(part, parts, w), column_part_begin(part + 1, parts, w), scratch_[k]);
     }
   });
+}
+
+FarnebackFlow::PartColumns FarnebackFlow::part_columns(int k, int parts, int w, int m) {
+  PartColumns c;
+  c.x0 = column_part_begin(k, parts, w);
+  c.x1 = column_part_begin(k + 1, parts, w);
+  box_slid_columns(w, m, c.x0, c.x1, &c.lo, &c.hi);
+  // The contiguous taps of the vectors in [lo, hi) use columns lo - 1 .. hi.
+  c.b0 = std::max(0, c.lo - 16);
+  c.b1 = std::min(w, c.hi + 16);
+  return c;
+}
+
+bool FarnebackFlow::use_blocks(int w) const {
+  const int parts = column_parts(w);
+  if (!split_columns_ || parts < 2) return false;
+  for (int k = 0; k < parts; ++k) {
+    const PartColumns c = part_columns(k, parts, w, box_m_);
+    if (k > 0 && c.lo < column_part_begin(k - 1, parts, w)) return false;
+    if (k + 1 < parts && c.hi > column_part_begin(k + 2, parts, w)) return false;
+  }
+  return true;
 }
 
 void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane* out) {
@@ -162,11 +184,12 @@ void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane*
   });
 }
 
-void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
+void FarnebackFlow::poly_expand(const Plane& img, Plane* r, std::vector<ColumnBlock>* blocks) {
   const int w = img.w, h = img.h, n = poly_n_;
   for (int p = 0; p < 5; ++p) r[p].resize(w, h);
-  // Rows [y0, y1), columns [x0, x1): the vertical pass on the columns the horizontal one reads.
-  const auto expand = [&](int y0, int y1, int x0, int x1, Scratch& s) {
+  // Rows [y0, y1), columns [x0, x1) into out(p, y) (indexed by column): the vertical pass on
+  // the columns the horizontal one reads.
+  const auto expand = [&](int y0, int y1, int x0, int x1, Scratch& s, const auto& out_row) {
     for (auto* v : {&s.a, &s.b, &s.c}) grow(v, w + 2 * n);
     grow(&s.ptrs, 2 * n + 1);
     float* t0 = s.a.data() + n;
@@ -185,16 +208,37 @@ void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
           if (x0 == 0) t[-i] = t[0];
           if (x1 == w) t[w - 1 + i] = t[w - 1];
         }
-      float* const out[5] = {r[0].row(y) + x0, r[1].row(y) + x0, r[2].row(y) + x0, r[3].row(y) + x0, r[4].row(y) + x0};
+      float* const out[5] = {out_row(0, y) + x0, out_row(1, y) + x0, out_row(2, y) + x0, out_row(3, y) + x0,
+                             out_row(4, y) + x0};
       t_->poly_horizontal(t0 + x0, t1 + x0, t2 + x0, poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, poly_ig_,
                           out, x1 - x0);
     }
   };
-  if (split_columns_) parallel_columns(w, [&](int x0, int x1, Scratch& s) { expand(0, h, x0, x1, s); });
-  else parallel_rows(h, [&](int y0, int y1, Scratch& s) { expand(y0, y1, 0, w, s); });
+  const auto plane_row = [&](int p, int y) { return r[p].row(y); };
+  if (!split_columns_) {
+    parallel_rows(h, [&](int y0, int y1, Scratch& s) { expand(y0, y1, 0, w, s, plane_row); });
+    return;
+  }
+  if (blocks == nullptr) {
+    parallel_columns(w, [&](int, int x0, int x1, Scratch& s) { expand(0, h, x0, x1, s, plane_row); });
+    return;
+  }
+  // Each part expands its block's columns (its neighbours' too, where the block reaches into
+  // them: same bits) and copies its own into the planes, which the matrix update's gathers read.
+  const int parts = column_parts(w);
+  if (static_cast<int>(blocks->size()) < parts) blocks->resize(static_cast<size_t>(parts));
+  parallel_columns(w, [&](int k, int x0, int x1, Scratch& s) {
+    const PartColumns c = part_columns(k, parts, w, box_m_);
+    ColumnBlock& blk = (*blocks)[static_cast<size_t>(k)];
+    blk.shape(c.b0, c.b1, h, 5);
+    expand(0, h, c.b0, c.b1, s, [&](int p, int y) { return blk.row(p, y); });
+    for (int p = 0; p < 5; ++p)
+      for (int y = 0; y < h; ++y)
+        std::memcpy(r[p].row(y) + x0, blk.row(p, y) + x0, static_cast<size_t>(x1 - x0) * sizeof(float));
+  });
 }
 
-void FarnebackFlow::update_matrix_row(int y, float* const out[5], int x_begin, int x_end) const {
+void FarnebackFlow::update_matrix_row(int y, float* const out[5], int x_begin, int x_end, int part) const {
   FlowMatricesRow row;
   for (int p = 0; p < 5; ++p) {
     row.r0[p] = r0_[p].row(y);
@@ -204,6 +248,20 @@ void FarnebackFlow::update_matrix_row(int y, float* const out[5], int x_begin, i
   row.r1_stride = u_.w;
   row.u = u_.row(y);
   row.v = v_.row(y);
+  if (part >= 0) {  // the part's own blocks; R1's plane stays for the gathers
+    const ColumnBlock& b0 = (*r0b_)[static_cast<size_t>(part)];
+    const ColumnBlock& b1 = (*r1b_)[static_cast<size_t>(part)];
+    const ColumnBlock& f = flow_b_[static_cast<size_t>(part)];
+    for (int p = 0; p < 5; ++p) {
+      row.r0[p] = b0.row(p, y);
+      row.r1_local[p] = b1.row(p, 0);
+    }
+    row.r1_local_stride = b1.stride;
+    row.local_x0 = b1.x0;
+    row.local_x1 = b1.x1;
+    row.u = f.row(0, y);
+    row.v = f.row(1, y);
+  }
   row.width = u_.w;
   row.height = u_.h;
   row.y = y;
@@ -291,23 +349,24 @@ void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
 void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   const int w = u_.w, h = u_.h;
   const double scale = 1.0 / (winsize * winsize);
-  nu_.resize(w, h);
-  nv_.resize(w, h);
   // OpenCV's running float64 box sums (FarnebackUpdateFlow_Blur), one sweep down the image in
   // batches of kBoxSolveRows rows, each one box_rows_f64 call (SIMD variants run its rows in
   // vector lanes). Threads split the columns into parts, each a multiple of 16 columns wide
-  // (at least kMinPart): a part makes its own matrix rows, on its columns plus the window's
-  // halo (box_slid_columns), into its own ring and slides its own vertical sums, so no
-  // matrix row crosses cores; only the horizontal running sums, sequential along x, pass
-  // from part to part: 5 x kBoxSolveRows doubles per batch (BoxSpan::run), so part k solves
-  // batch j after part k - 1 has. (A pipeline over rows — one thread solving while the
-  // others made the next batch's matrix rows — gained 1.09x at 2 threads: the solving thread
+  // (column_parts): a part makes its own matrix rows, on its columns plus the window's halo
+  // (box_slid_columns), into its own ring and slides its own vertical sums, so no matrix row
+  // crosses cores; only the horizontal running sums, sequential along x, pass from part to
+  // part: 5 x kBoxSolveRows doubles per batch (BoxSpan::run), so part k solves batch j after
+  // part k - 1 has. (A pipeline over rows — one thread solving while the others made the next
+  // batch's matrix rows — gained 1.09x at 2 threads in the seventh session: the solving thread
   // read every matrix row from the other core's cache.) Halo columns are made by both
-  // neighbours with the same bits, and the vertical sums of a column are the same
-  // operations whichever part slides them, so every split gives one part's bits. The new
-  // flow goes to (nu_, nv_): the matrix rows of a part's halo read the neighbour's columns
-  // of the old flow, which the neighbour may already have solved.
+  // neighbours with the same bits, and the vertical sums of a column are the same operations
+  // whichever part slides them, so every split gives one part's bits.
+  // With column blocks (use_blocks) each part reads R, and reads and writes the flow, in
+  // blocks of its own (ColumnBlock); after each batch it copies the new flow its neighbours'
+  // halos read into their next blocks. Without, the new flow goes to (nu_, nv_): a part's halo
+  // reads the neighbour's columns of the old flow, which the neighbour may already have solved.
   const int parts = column_parts(w);
+  const bool blocks = use_blocks(w);
   const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
   const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
   if (static_cast<int>(scratch_.size()) < parts) scratch_.resize(static_cast<size_t>(parts));
@@ -319,12 +378,46 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     for (int k = 0; k < parts; ++k) part_solved_[k].store(0, std::memory_order_relaxed);
     box_run_.resize(static_cast<size_t>(batches) * 5 * kBoxSolveRows);
   }
+  if (blocks) {
+    for (auto* set : {r0b_, r1b_})
+      if (static_cast<int>(set->size()) < parts) set->resize(static_cast<size_t>(parts));
+    if (static_cast<int>(flow_b_.size()) < parts) flow_b_.resize(static_cast<size_t>(parts));
+    if (static_cast<int>(next_flow_b_.size()) < parts) next_flow_b_.resize(static_cast<size_t>(parts));
+    for (int k = 0; k < parts; ++k) {  // before any part writes into a neighbour's
+      const PartColumns c = part_columns(k, parts, w, m);
+      next_flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2);
+      if (!flow_in_blocks_) flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2);
+    }
+  } else {
+    nu_.resize(w, h);
+    nv_.resize(w, h);
+  }
   // The ring holds the 2m + 1 rows around each row of one batch and the row before them.
   const int ring_rows = 2 * m + 2 + kBoxSolveRows;
   const auto run_part = [&](int k) {
-    const int x0 = column_part_begin(k, parts, w), x1 = column_part_begin(k + 1, parts, w);
-    int lo, hi;
-    box_slid_columns(w, m, x0, x1, &lo, &hi);
+    const PartColumns c = part_columns(k, parts, w, m);
+    const int x0 = c.x0, x1 = c.x1, lo = c.lo, hi = c.hi;
+    ColumnBlock* next_flow = blocks ? &next_flow_b_[static_cast<size_t>(k)] : nullptr;
+    if (blocks) {
+      // R blocks of another layout (an earlier call with another thread count): copied from
+      // the planes. The level's first iteration copies the flow into the blocks.
+      for (int f = 0; f < 2; ++f) {
+        ColumnBlock& blk = (*(f == 0 ? r0b_ : r1b_))[static_cast<size_t>(k)];
+        if (blk.has(c.b0, c.b1, h)) continue;
+        blk.shape(c.b0, c.b1, h, 5);
+        const Plane* planes = f == 0 ? r0_ : r1_;
+        for (int p = 0; p < 5; ++p)
+          for (int y = 0; y < h; ++y)
+            std::memcpy(blk.row(p, y) + c.b0, planes[p].row(y) + c.b0, static_cast<size_t>(c.b1 - c.b0) * sizeof(float));
+      }
+      if (!flow_in_blocks_) {
+        ColumnBlock& f = flow_b_[static_cast<size_t>(k)];
+        for (int y = 0; y < h; ++y) {
+          std::memcpy(f.row(0, y) + lo, u_.row(y) + lo, static_cast<size_t>(hi - lo) * sizeof(float));
+          std::memcpy(f.row(1, y) + lo, v_.row(y) + lo, static_cast<size_t>(hi - lo) * sizeof(float));
+        }
+      }
+    }
     Scratch& s = scratch_[static_cast<size_t>(k)];
     for (auto& r : s.ring) grow(&r, ring_rows * w);
     for (int p = 0; p < 5; ++p) grow(&s.vsum[p], w);
@@ -335,7 +428,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     for (int j = 0; j < batches; ++j) {
       for (int q = last_row(j - 1) + 1; q <= last_row(j); ++q) {
         float* const out[5] = {ring(0, q), ring(1, q), ring(2, q), ring(3, q), ring(4, q)};
-        update_matrix_row(q, out, lo, hi);
+        update_matrix_row(q, out, lo, hi, blocks ? k : -1);
       }
       if (j == 0) {  // the vertical sums before row 0, from matrix rows 0 .. m - 1
         if (m == 0) {
@@ -358,13 +451,27 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
           add[p * rows + i] = ring(p, std::min(y + m, h - 1));
           sub[p * rows + i] = ring(p, std::max(y - m - 1, 0));
         }
-        bu[i] = nu_.row(y);
-        bv[i] = nv_.row(y);
+        bu[i] = blocks ? next_flow->row(0, y) : nu_.row(y);
+        bv[i] = blocks ? next_flow->row(1, y) : nv_.row(y);
       }
       const BoxSpan span{x0, x1, parts > 1 ? box_run_.data() + static_cast<ptrdiff_t>(j) * 5 * kBoxSolveRows : nullptr};
       if (k > 0) wait_for_at_least(part_solved_[k - 1], j + 1);
       t_->box_rows_f64(vsum, add, sub, rows, m, scale, bu, bv, w, span, s.box_scratch.data());
       if (parts > 1) part_solved_[k].store(j + 1, std::memory_order_release);
+      if (blocks) {
+        // The neighbours' halos: their next blocks' columns that are this part's own. Read
+        // only in the next iteration (after this one's join).
+        for (int nb : {k - 1, k + 1}) {
+          if (nb < 0 || nb >= parts) continue;
+          ColumnBlock& d = next_flow_b_[static_cast<size_t>(nb)];
+          const int c0 = std::max(d.x0, x0), c1 = std::min(d.x1, x1);
+          if (c0 >= c1) continue;
+          for (int i = 0; i < rows; ++i)
+            for (int pl = 0; pl < 2; ++pl)
+              std::memcpy(d.row(pl, y0 + i) + c0, next_flow->row(pl, y0 + i) + c0,
+                          static_cast<size_t>(c1 - c0) * sizeof(float));
+        }
+      }
     }
   };
   if (parts == 1) {
@@ -375,6 +482,11 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     pool_->parallel_for(static_cast<size_t>(parts), [&](size_t b, size_t e, int) {
       for (size_t k = b; k < e; ++k) run_part(static_cast<int>(k));
     });
+  }
+  if (blocks) {
+    std::swap(flow_b_, next_flow_b_);
+    flow_in_blocks_ = true;
+    return;
   }
   std::swap(u_, nu_);
   std::swap(v_, nv_);
@@ -442,13 +554,20 @@ void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot) {
   });
   for (size_t li = 0; li < levels_.size(); ++li) {
     build_level_image(full_, levels_[li], &level_img_);
-    poly_expand(level_img_, &level_r_[slot][5 * li]);
+    std::vector<ColumnBlock>& blocks = level_rb_[slot][li];
+    if (use_blocks(levels_[li].w)) {
+      poly_expand(level_img_, &level_r_[slot][5 * li], &blocks);
+    } else {
+      for (ColumnBlock& b : blocks) b.planes = 0;  // stale: this frame's R is in the planes only
+      poly_expand(level_img_, &level_r_[slot][5 * li], nullptr);
+    }
   }
 }
 
 void FarnebackFlow::setup(const FarnebackParams& p, int W, int H) {
   t_ = rows_ ? rows_ : &farneback_rows();
   split_columns_ = !p.gaussian_window && p.opencv_box_sums;
+  box_m_ = p.winsize / 2;
   if (poly_n_ != p.poly_n || poly_g_.empty() || poly_sigma_ != p.poly_sigma) {
     farneback_poly_setup(p.poly_n, p.poly_sigma, &poly_g_, &poly_xg_, &poly_xxg_, poly_ig_);
     poly_n_ = p.poly_n;
@@ -457,6 +576,7 @@ void FarnebackFlow::setup(const FarnebackParams& p, int W, int H) {
   }
   if (prepare_levels(W, H, p)) have_prev_ = false;
   for (auto& slot : level_r_) slot.resize(5 * levels_.size());
+  for (auto& slot : level_rb_) slot.resize(levels_.size());
 }
 
 Status FarnebackFlow::compute(ConstPlane8 prev, ConstPlane8 next, const FarnebackParams& p, FloatPlane u,
@@ -534,7 +654,7 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
           }
         }
       };
-      if (split_columns_) parallel_columns(w, [&](int x0, int x1, Scratch& sc) { bring(0, h, x0, x1, sc); });
+      if (split_columns_) parallel_columns(w, [&](int, int x0, int x1, Scratch& sc) { bring(0, h, x0, x1, sc); });
       else parallel_rows(h, [&](int y0, int y1, Scratch& sc) { bring(y0, y1, 0, w, sc); });
     } else if (p.use_initial_flow) {
       // Area-average the given full-resolution flow down to this level, scaled.
@@ -562,11 +682,24 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
     }
     r0_ = &level_r_[prev_slot_][5 * li];
     r1_ = &level_r_[1 - prev_slot_][5 * li];
+    r0b_ = &level_rb_[prev_slot_][li];
+    r1b_ = &level_rb_[1 - prev_slot_][li];
+    flow_in_blocks_ = false;
     // Each iteration: matrices from the current flow, window average, solve (OpenCV's
     // UpdateMatrices + UpdateFlow, fused into one sweep).
     for (int it = 0; it < p.iterations; ++it) {
       if (!p.gaussian_window && p.opencv_box_sums) iterate_opencv_box(m, p.winsize);
       else iterate(m, p.gaussian_window ? 1.0f : box_scale, p.gaussian_window ? window_.data() : nullptr);
+    }
+    if (flow_in_blocks_) {  // each part's own columns back into the planes
+      parallel_columns(w, [&](int k, int x0, int x1, Scratch&) {
+        const ColumnBlock& f = flow_b_[static_cast<size_t>(k)];
+        for (int y = 0; y < h; ++y) {
+          std::memcpy(u_.row(y) + x0, f.row(0, y) + x0, static_cast<size_t>(x1 - x0) * sizeof(float));
+          std::memcpy(v_.row(y) + x0, f.row(1, y) + x0, static_cast<size_t>(x1 - x0) * sizeof(float));
+        }
+      });
+      flow_in_blocks_ = false;
     }
     std::swap(u_, pu_);
     std::swap(v_, pv_);

@@ -94,6 +94,44 @@ class FarnebackFlow {
     std::vector<const float*> ptrs;
   };
 
+  // Columns [x0, x1) of `planes` planes of h rows stored apart: rows of `stride` floats (a
+  // multiple of 16) on 64-byte boundaries, with readable padding around. One thread's block of
+  // planes split by columns (see iterate_opencv_box): on this VM two threads sweeping the two
+  // halves of shared planes each ran 1.5x slower than on blocks of their own, in a throwaway
+  // harness of the level-0 sweep.
+  struct ColumnBlock {
+    static constexpr size_t kPad = 64;
+    AlignedVector<float> data;
+    int x0 = 0, x1 = 0, h = 0, planes = 0, stride = 0;
+    void shape(int nx0, int nx1, int nh, int nplanes) {
+      x0 = nx0;
+      x1 = nx1;
+      h = nh;
+      planes = nplanes;
+      stride = (nx1 - nx0 + 15) / 16 * 16;
+      const size_t size = static_cast<size_t>(stride) * nh * nplanes + 2 * kPad;
+      if (data.size() < size) data.resize(size);
+    }
+    bool has(int nx0, int nx1, int nh) const { return x0 == nx0 && x1 == nx1 && h == nh && planes > 0; }
+    // Row y of plane p, indexed by image column: row(p, y)[x] for x in [x0, x1).
+    float* row(int p, int y) {
+      return data.data() + kPad + (static_cast<ptrdiff_t>(p) * h + y) * stride - x0;
+    }
+    const float* row(int p, int y) const {
+      return data.data() + kPad + (static_cast<ptrdiff_t>(p) * h + y) * stride - x0;
+    }
+  };
+  // One column part of a level: its own columns [x0, x1), the columns its sweeps make matrix
+  // rows of [lo, hi) (box_slid_columns), and its block of R planes [b0, b1), wide enough for the
+  // matrix update's contiguous taps around [lo, hi).
+  struct PartColumns {
+    int x0, x1, lo, hi, b0, b1;
+  };
+  static PartColumns part_columns(int k, int parts, int w, int m);
+  // Whether this level's sweeps use column blocks: split columns over several parts whose
+  // halos lie within their neighbours' own columns (so one neighbour holds each halo's flow).
+  bool use_blocks(int w) const;
+
   // fn(row_begin, row_end, scratch) over contiguous row chunks, one per thread.
   template <class F>
   void parallel_rows(int rows, const F& fn);
@@ -125,10 +163,12 @@ class FarnebackFlow {
   void expand_frame(ConstPlane8 frame, int slot);
   void solve_levels(const FarnebackParams& params, FloatPlane u, FloatPlane v);
   void build_level_image(const Plane& full, const Level& level, Plane* out);
-  void poly_expand(const Plane& img, Plane* r);
+  // The 5 coefficient planes of img into r and, when `blocks` is not null, into one block per
+  // column part.
+  void poly_expand(const Plane& img, Plane* r, std::vector<ColumnBlock>* blocks);
   // FarnebackUpdateMatrices of row y (current level, current flow) into `out`, columns
-  // [x_begin, x_end).
-  void update_matrix_row(int y, float* const out[5], int x_begin, int x_end) const;
+  // [x_begin, x_end); with part >= 0 from that column part's blocks.
+  void update_matrix_row(int y, float* const out[5], int x_begin, int x_end, int part = -1) const;
   // One Farneback iteration at the current level: (u_, v_) -> new flow in (u_, v_).
   void iterate(int m, float scale, const float* kernel);
   // The same iteration with OpenCV's running float64 box sums, columns split over threads.
@@ -148,6 +188,14 @@ class FarnebackFlow {
   int stream_w_ = 0, stream_h_ = 0;
   const Plane* r0_ = nullptr;  // the current level's planes of each frame
   const Plane* r1_ = nullptr;
+  // With column blocks: the same per part (level_rb_[slot][level][part], 5 planes each), and
+  // the flow at this level per part (2 planes: u, v) and the flow an iteration writes.
+  std::vector<std::vector<ColumnBlock>> level_rb_[2];
+  std::vector<ColumnBlock>* r0b_ = nullptr;
+  std::vector<ColumnBlock>* r1b_ = nullptr;
+  std::vector<ColumnBlock> flow_b_, next_flow_b_;
+  bool flow_in_blocks_ = false;  // the level's current flow is in flow_b_, not u_ and v_
+  int box_m_ = 0;                // winsize / 2 of the current call
   Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
   Plane nu_, nv_;          // the flow an iteration writes
   // The OpenCV-compatible box over threads: batches each column part has solved, and per

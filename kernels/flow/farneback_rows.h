@@ -27,6 +27,13 @@ struct FlowMatricesRow {
   // OpenCV-compatible box splits columns over threads). SIMD variants take their aligned
   // loads where x_begin is a multiple of 16.
   int x_begin = 0, x_end = 0;
+  // Optionally a copy of R1's columns [local_x0, local_x1) stored apart (the thread's own block;
+  // column x of row y at r1_local[p][y * r1_local_stride + x]): SIMD variants read their
+  // contiguous taps there when they lie inside it, else R1 itself (gathers always do). Null:
+  // no copy. Same values, so the same bits either way.
+  const float* r1_local[5] = {nullptr, nullptr, nullptr, nullptr, nullptr};
+  ptrdiff_t r1_local_stride = 0;
+  int local_x0 = 0, local_x1 = 0;
 };
 
 // The columns one box_rows_f64 call solves, [x0, x1) of rows of n pixels, and its running

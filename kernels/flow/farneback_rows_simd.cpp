@@ -183,10 +183,19 @@ void update_matrices(const FlowMatricesRow& a) {
   const fv one(1.0f), half(0.5f), quarter(0.25f), fzero(0.0f), fy_row(static_cast<float>(a.y));
   const fv fwm1(static_cast<float>(w - 1)), fhm1(static_cast<float>(a.height - 1));
   const bool rows_inside = a.y >= 1 && a.y + 2 <= a.height;  // rows y-1 .. y+1 exist
-  // Every R1 row on a 64-byte boundary (plane widths a multiple of 16) and the vectors' columns
-  // too: AVX-512's aligned taps.
-  bool aligned_rows = std::is_same<Arch, xsimd::avx512bw>::value && a.r1_stride % kL == 0 && a.x_begin % kL == 0;
-  for (int p = 0; p < 5; ++p) aligned_rows = aligned_rows && reinterpret_cast<uintptr_t>(a.r1[p]) % 64 == 0;
+  // The planes the contiguous taps read (the thread's own copy of its columns when given) and
+  // the columns they may read: one beyond the image on either side (the neighbouring row or
+  // the plane's padding, for lanes whose taps are then discarded), inside a copy.
+  const bool local = a.r1_local[0] != nullptr;
+  const float* const* r1 = local ? a.r1_local : a.r1;
+  const ptrdiff_t r1_stride = local ? a.r1_local_stride : a.r1_stride;
+  const int tap_min = local && a.local_x0 > 0 ? a.local_x0 : -1;
+  const int tap_end = local && a.local_x1 < w ? a.local_x1 : w + 1;
+  // Every row of those planes on a 64-byte boundary (widths a multiple of 16) and the vectors'
+  // columns too: AVX-512's aligned taps.
+  bool aligned_rows = std::is_same<Arch, xsimd::avx512bw>::value && r1_stride % kL == 0 && a.x_begin % kL == 0 &&
+                      (!local || a.local_x0 % kL == 0);
+  for (int p = 0; p < 5; ++p) aligned_rows = aligned_rows && reinterpret_cast<uintptr_t>(r1[p] + (local ? a.local_x0 : 0)) % 64 == 0;
   int x = a.x_begin;
   for (; x + kL <= a.x_end; x += kL) {
     fv scale(row_scale);
@@ -222,22 +231,25 @@ void update_matrices(const FlowMatricesRow& a) {
     // is the neighbouring row or the plane's padding). Tested in float: the offsets may be huge.
     const fv ox = flx - xsimd::batch_cast<float>(lanes + iv(x)), oy = fly - fy_row;
     const auto near = (ox >= fv(-1.0f)) && (ox <= fzero) && (oy >= fv(-1.0f)) && (oy <= fzero);
-    if (rows_inside && xsimd::all(near)) {
+    // The block's taps use columns x - 1 .. x + kL (its loads may reach further, into memory
+    // that is readable and then discarded). Always true on the whole plane.
+    const bool near_fits = x - 1 >= tap_min && x + kL + 1 <= tap_end;
+    if (rows_inside && near_fits && xsimd::all(near)) {
       const auto sx = ox == fzero, sy = oy == fzero;  // lane takes column x / row y (not x-1 / y-1)
-      const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) - 1) * a.r1_stride + x - 1;
+      const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) - 1) * r1_stride + x - 1;
       // With aligned rows every such vector takes the 3x3 block: the test for vectors whose
       // lanes share one displacement (four loads per plane) was mispredicted on real frames'
       // mix more often than the loads it saved cost (12 % slower on one real frame pair's flow in
       // a throwaway harness; within the noise in bench_frame_dynamics).
       if (aligned_rows) {
-        for (int p = 0; p < 5; ++p) r[p] = taps_3x3_aligned(a.r1[p] + base, a.r1_stride, sx, sy, wt);
+        for (int p = 0; p < 5; ++p) r[p] = taps_3x3_aligned(r1[p] + base, r1_stride, sx, sy, wt);
       } else if ((xsimd::all(sx) | xsimd::none(sx)) & (xsimd::all(sy) | xsimd::none(sy))) {  // one test
-        const ptrdiff_t o = base + (xsimd::any(sy) ? a.r1_stride : 0) + (xsimd::any(sx) ? 1 : 0);
-        for (int p = 0; p < 5; ++p) r[p] = taps_2x2(a.r1[p] + o, a.r1_stride, wt);
+        const ptrdiff_t o = base + (xsimd::any(sy) ? r1_stride : 0) + (xsimd::any(sx) ? 1 : 0);
+        for (int p = 0; p < 5; ++p) r[p] = taps_2x2(r1[p] + o, r1_stride, wt);
       } else {
         // Three rows even where every lane takes the same two: a branch on it cost more than
         // the row it saves.
-        for (int p = 0; p < 5; ++p) r[p] = taps_3x3(a.r1[p] + base, a.r1_stride, sx, sy, true, wt);
+        for (int p = 0; p < 5; ++p) r[p] = taps_3x3(r1[p] + base, r1_stride, sx, sy, true, wt);
       }
     } else if (xsimd::none(inside)) {
       for (int p = 0; p < 5; ++p) r[p] = fzero;
@@ -245,13 +257,13 @@ void update_matrices(const FlowMatricesRow& a) {
       const float cx = ox.get(0), cy = oy.get(0);
       const auto block_fits = [&](float top, int rows, float left, int cols) {
         const float t = static_cast<float>(a.y) + top, l = static_cast<float>(x) + left;
-        return t >= 0.0f && t + static_cast<float>(rows) <= static_cast<float>(a.height) && l >= -1.0f &&
-               l + static_cast<float>(cols) <= static_cast<float>(w + 1);
+        return t >= 0.0f && t + static_cast<float>(rows) <= static_cast<float>(a.height) &&
+               l >= static_cast<float>(tap_min) && l + static_cast<float>(cols) <= static_cast<float>(tap_end);
       };
       if (xsimd::all((ox == fv(cx)) && (oy == fv(cy))) && block_fits(cy, 2, cx, kL + 1)) {
-        const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) + static_cast<ptrdiff_t>(cy)) * a.r1_stride + x +
+        const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) + static_cast<ptrdiff_t>(cy)) * r1_stride + x +
                                static_cast<ptrdiff_t>(cx);
-        for (int p = 0; p < 5; ++p) r[p] = taps_2x2(a.r1[p] + base, a.r1_stride, wt);
+        for (int p = 0; p < 5; ++p) r[p] = taps_2x2(r1[p] + base, r1_stride, wt);
       } else if (spans_at_most_one(ox, cx) && spans_at_most_one(oy, cy) &&
                  block_fits(xsimd::any(oy < fv(cy)) ? cy - 1.0f : cy, xsimd::any(oy != fv(cy)) ? 3 : 2,
                             xsimd::any(ox < fv(cx)) ? cx - 1.0f : cx, kL + 2)) {
@@ -260,9 +272,9 @@ void update_matrices(const FlowMatricesRow& a) {
         const auto sx = ox > fv(min_x);          // lane takes column +1
         const auto sy = oy > fv(min_y);          // lane takes row +1
         const bool three_rows = xsimd::any(sy);  // some lane at min_y (lane 0 or below it), some at +1
-        const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) + static_cast<ptrdiff_t>(min_y)) * a.r1_stride + x +
+        const ptrdiff_t base = (static_cast<ptrdiff_t>(a.y) + static_cast<ptrdiff_t>(min_y)) * r1_stride + x +
                                static_cast<ptrdiff_t>(min_x);
-        for (int p = 0; p < 5; ++p) r[p] = taps_3x3(a.r1[p] + base, a.r1_stride, sx, sy, three_rows, wt);
+        for (int p = 0; p < 5; ++p) r[p] = taps_3x3(r1[p] + base, r1_stride, sx, sy, three_rows, wt);
       } else {
         // The inside test on the ints picks a safe gather index; out-of-range floors saturate
         // to INT_MIN in the conversion, so it agrees with the test on the floats.

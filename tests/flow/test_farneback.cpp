@@ -67,6 +67,28 @@ TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
   }
 }
 
+// Streaming with the thread count changing between frames: the previous frame's expansion,
+// kept from a call with another column split (or none), still gives the pair's bits.
+TEST(Farneback, StreamingAcrossThreadCountsGivesThePairsBits) {
+  const int w = 283, h = 41;
+  std::vector<std::vector<uint8_t>> frames;
+  for (int t = 0; t < 6; ++t) frames.push_back(texture(w, h, 0.6 * t, -0.4 * t, 3));
+  ThreadPool two(2), four(4);
+  ThreadPool* pools[] = {&two, nullptr, &two, &four, &two};
+  FarnebackFlow stream;
+  stream.set_thread_pool(&two);
+  ASSERT_TRUE(stream.push_frame({frames[0].data(), w, h, w}, FarnebackParams{}).ok());
+  for (int t = 1; t < 6; ++t) {
+    stream.set_thread_pool(pools[t - 1]);
+    Flow got{std::vector<float>(static_cast<size_t>(w) * h), std::vector<float>(static_cast<size_t>(w) * h)};
+    ASSERT_TRUE(stream.compute_next({frames[t].data(), w, h, w}, FarnebackParams{}, {got.u.data(), w, h, w},
+                                    {got.v.data(), w, h, w}).ok());
+    const Flow want = run(frames[t - 1], frames[t], w, h, FarnebackParams{}, nullptr, nullptr);
+    ASSERT_EQ(0, std::memcmp(want.u.data(), got.u.data(), want.u.size() * sizeof(float))) << "frame " << t;
+    ASSERT_EQ(0, std::memcmp(want.v.data(), got.v.data(), want.v.size() * sizeof(float))) << "frame " << t;
+  }
+}
+
 TEST(Farneback, StreamingGivesTheSameBitsAsPairs) {
   const int w = 96, h = 80;
   // (Default parameters: OpenCV's running box sums.)
