@@ -346,6 +346,57 @@ void check_update(int w, int h, float flow_scale, uint32_t seed, float offset = 
     ASSERT_EQ(0, std::memcmp(want.data(), got.data(), want.size() * sizeof(float)))
         << isa_name(isa) << " update_matrices " << w << "x" << h << " flow scale " << flow_scale << " misalign " << misalign;
   }
+  if (w < 48) return;
+  // Two column parts, each with a local copy of R1's columns around its own (as the flow's
+  // column blocks), on every ISA and the reference: taps inside the copy read it, the rest
+  // (gathers, blocks reaching past it) the plane. Copies are filled with R1's values, so any
+  // tap read from the wrong place or at the wrong offset changes the bits.
+  const int cut = w / 2 / 16 * 16;
+  // Copies 16 columns wider than the parts (as the flow makes them), then exactly as wide
+  // (the vectors at a part's ends must then take their taps from the plane).
+  const int splits[2][2][4] = {{{0, cut, 0, std::min(w, cut + 16)}, {cut, w, cut - 16, w}},  // x_begin, x_end, copy
+                               {{0, cut, 0, cut}, {cut, w, cut, w}}};
+  std::vector<const FarnebackRowTable*> tables = {&farneback_rows_reference()};
+  for (Isa isa : available_isas()) tables.push_back(&farneback_rows_for(isa));
+  for (const auto& parts : splits) {
+    for (const FarnebackRowTable* t : tables) {
+      std::fill(got.begin(), got.end(), -9.0f);
+      for (const auto& part : parts) {
+        const int b0 = part[2], b1 = part[3], stride = (b1 - b0 + 15) / 16 * 16;
+        std::vector<float> copy(5 * static_cast<size_t>(stride) * h + 2 * 64 + 16, -1e9f);
+        const size_t cpad = 64 + (16 - (reinterpret_cast<uintptr_t>(copy.data() + 64) / sizeof(float)) % 16) % 16 +
+                            static_cast<size_t>(misalign);
+        for (int p = 0; p < 5; ++p)
+          for (int y = 0; y < h; ++y)
+            for (int x = b0; x < b1; ++x)
+              copy[cpad + (static_cast<size_t>(p) * h + y) * stride + (x - b0)] = r1[pad + p * size + static_cast<size_t>(y) * w + x];
+        for (int y = 0; y < h; ++y) {
+          FlowMatricesRow row;
+          for (int p = 0; p < 5; ++p) {
+            row.r0[p] = r0.data() + p * size + static_cast<size_t>(y) * w;
+            row.r1[p] = r1.data() + pad + p * size;
+            row.r1_local[p] = copy.data() + cpad + static_cast<size_t>(p) * h * stride - b0;
+            row.m[p] = got.data() + p * size + static_cast<size_t>(y) * w;
+          }
+          row.r1_stride = w;
+          row.r1_local_stride = stride;
+          row.local_x0 = b0;
+          row.local_x1 = b1;
+          row.u = fu.data() + static_cast<size_t>(y) * w;
+          row.v = fv.data() + static_cast<size_t>(y) * w;
+          row.width = w;
+          row.height = h;
+          row.y = y;
+          row.x_begin = part[0];
+          row.x_end = part[1];
+          t->update_matrices(row);
+        }
+      }
+      ASSERT_EQ(0, std::memcmp(want.data(), got.data(), want.size() * sizeof(float)))
+          << "local copies, table " << (std::find(tables.begin(), tables.end(), t) - tables.begin()) << " " << w << "x"
+          << h << " flow scale " << flow_scale << " misalign " << misalign;
+    }
+  }
 }
 
 TEST(FarnebackRows, MatrixUpdateMatchesTheReferenceOnEveryIsa) {
@@ -357,6 +408,11 @@ TEST(FarnebackRows, MatrixUpdateMatchesTheReferenceOnEveryIsa) {
       check_update(11, 12, s, 4, 0.0f, misalign);
       check_update(64, 20, s, 5, 0.5f, misalign);
       check_update(33, 17, s, 6, -1.5f, misalign);
+      check_update(96, 24, s, 7, 0.0f, misalign);
+      check_update(83, 19, s, 8, -1.5f, misalign);
+      // Flows of +-20 px: contiguous taps that leave the local copies (must read the plane).
+      check_update(96, 24, s, 9, -20.5f, misalign);
+      check_update(96, 24, s, 10, 20.5f, misalign);
     }
 }
 
