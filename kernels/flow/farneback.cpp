@@ -184,57 +184,27 @@ void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane*
   });
 }
 
-void FarnebackFlow::poly_expand(const Plane& img, Plane* r, std::vector<ColumnBlock>* blocks) {
+void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
   const int w = img.w, h = img.h, n = poly_n_;
   for (int p = 0; p < 5; ++p) r[p].resize(w, h);
-  // Rows [y0, y1), columns [x0, x1) into out(p, y) (indexed by column): the vertical pass on
-  // the columns the horizontal one reads.
-  const auto expand = [&](int y0, int y1, int x0, int x1, Scratch& s, const auto& out_row) {
+  parallel_rows(h, [&](int y0, int y1, Scratch& s) {
     for (auto* v : {&s.a, &s.b, &s.c}) grow(v, w + 2 * n);
     grow(&s.ptrs, 2 * n + 1);
     float* t0 = s.a.data() + n;
     float* t1 = s.b.data() + n;
     float* t2 = s.c.data() + n;
-    const int a = std::max(0, x0 - n), b = std::min(w, x1 + n);
     for (int y = y0; y < y1; ++y) {
       for (int k = 0; k <= n; ++k) {
-        s.ptrs[static_cast<size_t>(n - k)] = img.row(clampi(y - k, h)) + a;
-        s.ptrs[static_cast<size_t>(n + k)] = img.row(clampi(y + k, h)) + a;
+        s.ptrs[static_cast<size_t>(n - k)] = img.row(clampi(y - k, h));
+        s.ptrs[static_cast<size_t>(n + k)] = img.row(clampi(y + k, h));
       }
-      t_->poly_vertical(s.ptrs.data(), poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, t0 + a, t1 + a, t2 + a,
-                        b - a);
-      for (float* t : {t0, t1, t2})
-        for (int i = 1; i <= n; ++i) {  // replicated beyond the row's ends
-          if (x0 == 0) t[-i] = t[0];
-          if (x1 == w) t[w - 1 + i] = t[w - 1];
-        }
-      float* const out[5] = {out_row(0, y) + x0, out_row(1, y) + x0, out_row(2, y) + x0, out_row(3, y) + x0,
-                             out_row(4, y) + x0};
-      t_->poly_horizontal(t0 + x0, t1 + x0, t2 + x0, poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, poly_ig_,
-                          out, x1 - x0);
+      t_->poly_vertical(s.ptrs.data(), poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, t0, t1, t2, w);
+      extend_row(t0, w, n, false);
+      extend_row(t1, w, n, false);
+      extend_row(t2, w, n, false);
+      float* const out[5] = {r[0].row(y), r[1].row(y), r[2].row(y), r[3].row(y), r[4].row(y)};
+      t_->poly_horizontal(t0, t1, t2, poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, poly_ig_, out, w);
     }
-  };
-  const auto plane_row = [&](int p, int y) { return r[p].row(y); };
-  if (!split_columns_) {
-    parallel_rows(h, [&](int y0, int y1, Scratch& s) { expand(y0, y1, 0, w, s, plane_row); });
-    return;
-  }
-  if (blocks == nullptr) {
-    parallel_columns(w, [&](int, int x0, int x1, Scratch& s) { expand(0, h, x0, x1, s, plane_row); });
-    return;
-  }
-  // Each part expands its block's columns (its neighbours' too, where the block reaches into
-  // them: same bits) and copies its own into the planes, which the matrix update's gathers read.
-  const int parts = column_parts(w);
-  if (static_cast<int>(blocks->size()) < parts) blocks->resize(static_cast<size_t>(parts));
-  parallel_columns(w, [&](int k, int x0, int x1, Scratch& s) {
-    const PartColumns c = part_columns(k, parts, w, box_m_);
-    ColumnBlock& blk = (*blocks)[static_cast<size_t>(k)];
-    blk.shape(c.b0, c.b1, h, 5);
-    expand(0, h, c.b0, c.b1, s, [&](int p, int y) { return blk.row(p, y); });
-    for (int p = 0; p < 5; ++p)
-      for (int y = 0; y < h; ++y)
-        std::memcpy(r[p].row(y) + x0, blk.row(p, y) + x0, static_cast<size_t>(x1 - x0) * sizeof(float));
   });
 }
 
@@ -399,8 +369,8 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     const int x0 = c.x0, x1 = c.x1, lo = c.lo, hi = c.hi;
     ColumnBlock* next_flow = blocks ? &next_flow_b_[static_cast<size_t>(k)] : nullptr;
     if (blocks) {
-      // R blocks of another layout (an earlier call with another thread count): copied from
-      // the planes. The level's first iteration copies the flow into the blocks.
+      // R blocks of a newly expanded frame (or of another layout: an earlier call with another
+      // thread count) are copied from the planes; the level's first iteration copies the flow.
       for (int f = 0; f < 2; ++f) {
         ColumnBlock& blk = (*(f == 0 ? r0b_ : r1b_))[static_cast<size_t>(k)];
         if (blk.has(c.b0, c.b1, h)) continue;
@@ -554,13 +524,9 @@ void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot) {
   });
   for (size_t li = 0; li < levels_.size(); ++li) {
     build_level_image(full_, levels_[li], &level_img_);
-    std::vector<ColumnBlock>& blocks = level_rb_[slot][li];
-    if (use_blocks(levels_[li].w)) {
-      poly_expand(level_img_, &level_r_[slot][5 * li], &blocks);
-    } else {
-      for (ColumnBlock& b : blocks) b.planes = 0;  // stale: this frame's R is in the planes only
-      poly_expand(level_img_, &level_r_[slot][5 * li], nullptr);
-    }
+    poly_expand(level_img_, &level_r_[slot][5 * li]);
+    // The column blocks of this slot are another frame's: iterate_opencv_box copies them anew.
+    for (ColumnBlock& b : level_rb_[slot][li]) b.planes = 0;
   }
 }
 
@@ -628,7 +594,7 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
       // scaled to this level's pixels.
       const LinearTaps& xt = lv.flow_x;
       const LinearTaps& yt = lv.flow_y;
-      const auto bring = [&](int y0, int y1, int x0, int x1, Scratch& sc) {  // rows, columns
+      parallel_rows(h, [&](int y0, int y1, Scratch& sc) {
         for (auto* buf : {&sc.a, &sc.b}) grow(buf, w);
         for (int pl = 0; pl < 2; ++pl) {
           const Plane& src = pl == 0 ? pu_ : pv_;
@@ -636,7 +602,7 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
           // Source rows are Plane rows: the resampler's read one past a row's last tap stays
           // inside the plane or its padding.
           auto resampled_row = [&](int sy, float* o) {
-            t_->resample_row(src.row(sy), xt.index.data() + x0, xt.frac.data() + x0, o + x0, x1 - x0);
+            t_->resample_row(src.row(sy), xt.index.data(), xt.frac.data(), o, w);
           };
           SourceRowCache cache(sc.a.data(), sc.b.data());
           for (int y = y0; y < y1; ++y) {
@@ -645,17 +611,15 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
             const float* r0 = cache.get(sy, resampled_row);
             float* o = d.row(y);
             if (f == 0.0f) {  // clamped edge rows only
-              for (int x = x0; x < x1; ++x) o[x] = r0[x] * up;
+              for (int x = 0; x < w; ++x) o[x] = r0[x] * up;
             } else {
               const float* r1 = cache.get(sy + 1, resampled_row);
               r0 = cache.get(sy, resampled_row);  // may have been evicted by the fetch of sy + 1
-              t_->blend_rows(r0 + x0, r1 + x0, f, up, o + x0, x1 - x0);
+              t_->blend_rows(r0, r1, f, up, o, w);
             }
           }
         }
-      };
-      if (split_columns_) parallel_columns(w, [&](int, int x0, int x1, Scratch& sc) { bring(0, h, x0, x1, sc); });
-      else parallel_rows(h, [&](int y0, int y1, Scratch& sc) { bring(y0, y1, 0, w, sc); });
+      });
     } else if (p.use_initial_flow) {
       // Area-average the given full-resolution flow down to this level, scaled.
       const double fx = static_cast<double>(W) / w, fy = static_cast<double>(H) / h;

@@ -96,9 +96,9 @@ class FarnebackFlow {
 
   // Columns [x0, x1) of `planes` planes of h rows stored apart: rows of `stride` floats (a
   // multiple of 16) on 64-byte boundaries, with readable padding around. One thread's block of
-  // planes split by columns (see iterate_opencv_box): on this VM two threads sweeping the two
-  // halves of shared planes each ran 1.5x slower than on blocks of their own, in a throwaway
-  // harness of the level-0 sweep.
+  // planes split by columns (see iterate_opencv_box), copied from the planes once per frame:
+  // on this VM two threads sweeping the two column halves of shared planes each ran about
+  // 1.5x slower than on blocks of their own (a throwaway harness of the level-0 sweep).
   struct ColumnBlock {
     static constexpr size_t kPad = 64;
     AlignedVector<float> data;
@@ -136,16 +136,16 @@ class FarnebackFlow {
   template <class F>
   void parallel_rows(int rows, const F& fn);
   // The OpenCV-compatible box splits each level's columns into parts, part k on thread k
-  // (see iterate_opencv_box); the steps that write what its sweeps read (the polynomial
-  // expansion, the flow brought from the coarser level) split the same way, so each thread
-  // reads what it wrote itself. column_parts(w) parts of a level w wide; part k is
-  // [column_part_begin(k), column_part_begin(k + 1)).
+  // (see iterate_opencv_box): column_parts(w) parts of a level w wide; part k is
+  // [column_part_begin(k), column_part_begin(k + 1)). Every other step splits rows: on this
+  // VM the vertical passes (blurs, polynomial expansion) ran 2-3x slower in CPU time at 2
+  // threads on column halves of shared planes than on row chunks (perf, 2-thread pair).
   int column_parts(int w) const;
   static int column_part_begin(int k, int parts, int w);
-  // fn(x_begin, x_end, scratch) over the column parts, part k on thread k.
+  // fn(part, x_begin, x_end, scratch) over the column parts, part k on thread k.
   template <class F>
   void parallel_columns(int w, const F& fn);
-  // Whether the current call's sweeps split columns (the OpenCV-compatible box) or rows.
+  // Whether the current call's box is the OpenCV-compatible one (the one that splits columns).
   bool split_columns_ = false;
   // Everything about one pyramid level that depends only on sizes and parameters, computed
   // once per input size (so a steady stream of frames allocates nothing).
@@ -163,9 +163,7 @@ class FarnebackFlow {
   void expand_frame(ConstPlane8 frame, int slot);
   void solve_levels(const FarnebackParams& params, FloatPlane u, FloatPlane v);
   void build_level_image(const Plane& full, const Level& level, Plane* out);
-  // The 5 coefficient planes of img into r and, when `blocks` is not null, into one block per
-  // column part.
-  void poly_expand(const Plane& img, Plane* r, std::vector<ColumnBlock>* blocks);
+  void poly_expand(const Plane& img, Plane* r);
   // FarnebackUpdateMatrices of row y (current level, current flow) into `out`, columns
   // [x_begin, x_end); with part >= 0 from that column part's blocks.
   void update_matrix_row(int y, float* const out[5], int x_begin, int x_end, int part = -1) const;
@@ -188,8 +186,9 @@ class FarnebackFlow {
   int stream_w_ = 0, stream_h_ = 0;
   const Plane* r0_ = nullptr;  // the current level's planes of each frame
   const Plane* r1_ = nullptr;
-  // With column blocks: the same per part (level_rb_[slot][level][part], 5 planes each), and
-  // the flow at this level per part (2 planes: u, v) and the flow an iteration writes.
+  // With column blocks: the same per part (level_rb_[slot][level][part], 5 planes each; copied
+  // from the planes by the first iteration that needs them), and the flow at this level per
+  // part (2 planes: u, v) and the flow an iteration writes.
   std::vector<std::vector<ColumnBlock>> level_rb_[2];
   std::vector<ColumnBlock>* r0b_ = nullptr;
   std::vector<ColumnBlock>* r1b_ = nullptr;

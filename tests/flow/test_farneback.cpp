@@ -45,16 +45,19 @@ Flow run(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, in
 }
 
 TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
-  struct Case { int w, h; bool gaussian; int poly_n; bool opencv_sums; };
+  // (283 wide: 2 and 4 column parts at 2 and 4 threads, with column blocks; with winsize 151
+  // their halos reach past the neighbours' columns, so the parts share the planes instead.)
+  struct Case { int w, h; bool gaussian; int poly_n; bool opencv_sums; int winsize = 9; };
   for (const Case c : {Case{16, 16, false, 5, true}, Case{37, 23, false, 5, true}, Case{80, 64, true, 7, true},
                        Case{160, 128, false, 5, true}, Case{160, 128, false, 5, false}, Case{37, 23, false, 7, false},
-                       Case{283, 41, false, 5, true}}) {
+                       Case{283, 41, false, 5, true}, Case{283, 41, false, 5, true, 151}}) {
     const auto a = texture(c.w, c.h, 0, 0, 1), b = texture(c.w, c.h, 1.3, -0.7, 1);
     FarnebackParams p;
     p.gaussian_window = c.gaussian;
     p.opencv_box_sums = c.opencv_sums;
     p.poly_n = c.poly_n;
     p.poly_sigma = c.poly_n == 7 ? 1.5 : 1.1;
+    p.winsize = c.winsize;
     const Flow ref = run(a, b, c.w, c.h, p, &farneback_rows_reference(), nullptr);
     for (Isa isa : available_isas())
       for (int threads : {1, 2, 4}) {
