@@ -335,6 +335,8 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   // blocks of its own (ColumnBlock); after each batch it copies the new flow its neighbours'
   // halos read into their next blocks. Without, the new flow goes to (nu_, nv_): a part's halo
   // reads the neighbour's columns of the old flow, which the neighbour may already have solved.
+  // One part writes in place: a batch writes flow rows whose matrix rows are all made, and a
+  // matrix row reads only its own flow row (2.6 MB less to keep in cache at 640x512).
   const int parts = column_parts(w);
   const bool blocks = use_blocks(w);
   const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
@@ -358,7 +360,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
       next_flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2);
       if (!flow_in_blocks_) flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2);
     }
-  } else {
+  } else if (parts > 1) {
     nu_.resize(w, h);
     nv_.resize(w, h);
   }
@@ -421,8 +423,8 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
           add[p * rows + i] = ring(p, std::min(y + m, h - 1));
           sub[p * rows + i] = ring(p, std::max(y - m - 1, 0));
         }
-        bu[i] = blocks ? next_flow->row(0, y) : nu_.row(y);
-        bv[i] = blocks ? next_flow->row(1, y) : nv_.row(y);
+        bu[i] = blocks ? next_flow->row(0, y) : parts > 1 ? nu_.row(y) : u_.row(y);
+        bv[i] = blocks ? next_flow->row(1, y) : parts > 1 ? nv_.row(y) : v_.row(y);
       }
       const BoxSpan span{x0, x1, parts > 1 ? box_run_.data() + static_cast<ptrdiff_t>(j) * 5 * kBoxSolveRows : nullptr};
       if (k > 0) wait_for_at_least(part_solved_[k - 1], j + 1);
@@ -456,10 +458,10 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   if (blocks) {
     std::swap(flow_b_, next_flow_b_);
     flow_in_blocks_ = true;
-    return;
+  } else if (parts > 1) {
+    std::swap(u_, nu_);
+    std::swap(v_, nv_);
   }
-  std::swap(u_, nu_);
-  std::swap(v_, nv_);
 }
 
 bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
