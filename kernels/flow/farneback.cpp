@@ -93,23 +93,6 @@ int FarnebackFlow::column_part_begin(int k, int parts, int w) {
   return k >= parts ? w : k * w / parts / 16 * 16;
 }
 
-template <class F>
-void FarnebackFlow::parallel_columns(int w, const F& fn) {
-  const int parts = column_parts(w);
-  if (static_cast<int>(scratch_.size()) < parts) scratch_.resize(static_cast<size_t>(parts));
-  if (parts == 1) {
-    fn(0, 0, w, scratch_[0]);
-    return;
-  }
-  // parallel_for gives chunk t of `parts` (one part each) to thread t.
-  pool_->parallel_for(static_cast<size_t>(parts), [&](size_t b, size_t e, int) {
-    for (size_t k = b; k < e; ++k) {
-      const int part = static_cast<int>(k);
-      fn(part, column_part_begin(part, parts, w), column_part_begin(part + 1, parts, w), scratch_[k]);
-    }
-  });
-}
-
 FarnebackFlow::PartColumns FarnebackFlow::part_columns(int k, int parts, int w, int m) {
   PartColumns c;
   c.x0 = column_part_begin(k, parts, w);
@@ -121,11 +104,11 @@ FarnebackFlow::PartColumns FarnebackFlow::part_columns(int k, int parts, int w, 
   return c;
 }
 
-bool FarnebackFlow::use_blocks(int w) const {
+bool FarnebackFlow::use_blocks(int w, int m) const {
   const int parts = column_parts(w);
-  if (!split_columns_ || parts < 2) return false;
+  if (parts < 2) return false;
   for (int k = 0; k < parts; ++k) {
-    const PartColumns c = part_columns(k, parts, w, box_m_);
+    const PartColumns c = part_columns(k, parts, w, m);
     if (k > 0 && c.lo < column_part_begin(k - 1, parts, w)) return false;
     if (k + 1 < parts && c.hi > column_part_begin(k + 2, parts, w)) return false;
   }
@@ -338,7 +321,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   // One part writes in place: a batch writes flow rows whose matrix rows are all made, and a
   // matrix row reads only its own flow row (2.6 MB less to keep in cache at 640x512).
   const int parts = column_parts(w);
-  const bool blocks = use_blocks(w);
+  const bool blocks = use_blocks(w, m);
   const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
   const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
   if (static_cast<int>(scratch_.size()) < parts) scratch_.resize(static_cast<size_t>(parts));
@@ -534,8 +517,6 @@ void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot) {
 
 void FarnebackFlow::setup(const FarnebackParams& p, int W, int H) {
   t_ = rows_ ? rows_ : &farneback_rows();
-  split_columns_ = !p.gaussian_window && p.opencv_box_sums;
-  box_m_ = p.winsize / 2;
   if (poly_n_ != p.poly_n || poly_g_.empty() || poly_sigma_ != p.poly_sigma) {
     farneback_poly_setup(p.poly_n, p.poly_sigma, &poly_g_, &poly_xg_, &poly_xxg_, poly_ig_);
     poly_n_ = p.poly_n;
@@ -658,11 +639,16 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
       else iterate(m, p.gaussian_window ? 1.0f : box_scale, p.gaussian_window ? window_.data() : nullptr);
     }
     if (flow_in_blocks_) {  // each part's own columns back into the planes
-      parallel_columns(w, [&](int k, int x0, int x1, Scratch&) {
-        const ColumnBlock& f = flow_b_[static_cast<size_t>(k)];
-        for (int y = 0; y < h; ++y) {
-          std::memcpy(u_.row(y) + x0, f.row(0, y) + x0, static_cast<size_t>(x1 - x0) * sizeof(float));
-          std::memcpy(v_.row(y) + x0, f.row(1, y) + x0, static_cast<size_t>(x1 - x0) * sizeof(float));
+      const int parts = column_parts(w);  // > 1: chunk k of parts to thread k
+      pool_->parallel_for(static_cast<size_t>(parts), [&](size_t b, size_t e, int) {
+        for (size_t k = b; k < e; ++k) {
+          const int x0 = column_part_begin(static_cast<int>(k), parts, w);
+          const int x1 = column_part_begin(static_cast<int>(k) + 1, parts, w);
+          const ColumnBlock& f = flow_b_[k];
+          for (int y = 0; y < h; ++y) {
+            std::memcpy(u_.row(y) + x0, f.row(0, y) + x0, static_cast<size_t>(x1 - x0) * sizeof(float));
+            std::memcpy(v_.row(y) + x0, f.row(1, y) + x0, static_cast<size_t>(x1 - x0) * sizeof(float));
+          }
         }
       });
       flow_in_blocks_ = false;

@@ -128,9 +128,10 @@ class FarnebackFlow {
     int x0, x1, lo, hi, b0, b1;
   };
   static PartColumns part_columns(int k, int parts, int w, int m);
-  // Whether this level's sweeps use column blocks: split columns over several parts whose
-  // halos lie within their neighbours' own columns (so one neighbour holds each halo's flow).
-  bool use_blocks(int w) const;
+  // Whether a level w wide uses column blocks with window radius m: columns split over several
+  // parts whose halos lie within their neighbours' own columns (one neighbour holds each
+  // halo's flow).
+  bool use_blocks(int w, int m) const;
 
   // fn(row_begin, row_end, scratch) over contiguous row chunks, one per thread.
   template <class F>
@@ -142,11 +143,6 @@ class FarnebackFlow {
   // threads on column halves of shared planes than on row chunks (perf, 2-thread pair).
   int column_parts(int w) const;
   static int column_part_begin(int k, int parts, int w);
-  // fn(part, x_begin, x_end, scratch) over the column parts, part k on thread k.
-  template <class F>
-  void parallel_columns(int w, const F& fn);
-  // Whether the current call's box is the OpenCV-compatible one (the one that splits columns).
-  bool split_columns_ = false;
   // Everything about one pyramid level that depends only on sizes and parameters, computed
   // once per input size (so a steady stream of frames allocates nothing).
   struct Level {
@@ -194,7 +190,6 @@ class FarnebackFlow {
   std::vector<ColumnBlock>* r1b_ = nullptr;
   std::vector<ColumnBlock> flow_b_, next_flow_b_;
   bool flow_in_blocks_ = false;  // the level's current flow is in flow_b_, not u_ and v_
-  int box_m_ = 0;                // winsize / 2 of the current call
   Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
   Plane nu_, nv_;          // the flow an iteration writes
   // The OpenCV-compatible box over threads: batches each column part has solved, and per
