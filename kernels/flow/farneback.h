@@ -139,8 +139,8 @@ class FarnebackFlow {
   // The OpenCV-compatible box splits each level's columns into parts, part k on thread k
   // (see iterate_opencv_box): column_parts(w) parts of a level w wide; part k is
   // [column_part_begin(k), column_part_begin(k + 1)). Every other step splits rows: on this
-  // VM the vertical passes (blurs, polynomial expansion) ran 2-3x slower in CPU time at 2
-  // threads on column halves of shared planes than on row chunks (perf, 2-thread pair).
+  // VM the vertical passes (blurs, polynomial expansion) split into column halves of shared
+  // planes took 2-3x the CPU time they take at 1 thread (perf of the 2-thread pair).
   int column_parts(int w) const;
   static int column_part_begin(int k, int parts, int w);
   // Everything about one pyramid level that depends only on sizes and parameters, computed
