@@ -315,23 +315,28 @@ void check_update(int w, int h, float flow_scale, uint32_t seed, float offset = 
     fv[i] = offset + ((i % 41 == 0) ? 3 * f(rng) : 0.3f * f(rng));
   }
   std::vector<float> want(5 * size), got(5 * size);
+  // Row y of the whole plane, its matrices into `out`.
+  const auto make_row = [&](int y, std::vector<float>* out) {
+    FlowMatricesRow row;
+    for (int p = 0; p < 5; ++p) {
+      row.r0[p] = r0.data() + p * size + static_cast<size_t>(y) * w;
+      row.r1[p] = r1.data() + pad + p * size;
+      row.m[p] = out->data() + p * size + static_cast<size_t>(y) * w;
+    }
+    row.r1_stride = w;
+    row.u = fu.data() + static_cast<size_t>(y) * w;
+    row.v = fv.data() + static_cast<size_t>(y) * w;
+    row.width = w;
+    row.height = h;
+    row.y = y;
+    row.x_begin = 0;
+    row.x_end = w;
+    return row;
+  };
   for (Isa isa : available_isas()) {
     std::fill(got.begin(), got.end(), -9.0f);
     for (int y = 0; y < h; ++y) {
-      FlowMatricesRow row;
-      for (int p = 0; p < 5; ++p) {
-        row.r0[p] = r0.data() + p * size + static_cast<size_t>(y) * w;
-        row.r1[p] = r1.data() + pad + p * size;
-      }
-      row.r1_stride = w;
-      row.u = fu.data() + static_cast<size_t>(y) * w;
-      row.v = fv.data() + static_cast<size_t>(y) * w;
-      row.width = w;
-      row.height = h;
-      row.y = y;
-      row.x_begin = 0;
-      row.x_end = w;
-      for (int p = 0; p < 5; ++p) row.m[p] = want.data() + p * size + static_cast<size_t>(y) * w;
+      FlowMatricesRow row = make_row(y, &want);
       farneback_rows_reference().update_matrices(row);
       // The SIMD variant in column ranges (a thread's share of the row; cuts at multiples of
       // 16 and odd ones): the same bits.
@@ -371,22 +376,11 @@ void check_update(int w, int h, float flow_scale, uint32_t seed, float offset = 
             for (int x = b0; x < b1; ++x)
               copy[cpad + (static_cast<size_t>(p) * h + y) * stride + (x - b0)] = r1[pad + p * size + static_cast<size_t>(y) * w + x];
         for (int y = 0; y < h; ++y) {
-          FlowMatricesRow row;
-          for (int p = 0; p < 5; ++p) {
-            row.r0[p] = r0.data() + p * size + static_cast<size_t>(y) * w;
-            row.r1[p] = r1.data() + pad + p * size;
-            row.r1_local[p] = copy.data() + cpad + static_cast<size_t>(p) * h * stride - b0;
-            row.m[p] = got.data() + p * size + static_cast<size_t>(y) * w;
-          }
-          row.r1_stride = w;
+          FlowMatricesRow row = make_row(y, &got);
+          for (int p = 0; p < 5; ++p) row.r1_local[p] = copy.data() + cpad + static_cast<size_t>(p) * h * stride - b0;
           row.r1_local_stride = stride;
           row.local_x0 = b0;
           row.local_x1 = b1;
-          row.u = fu.data() + static_cast<size_t>(y) * w;
-          row.v = fv.data() + static_cast<size_t>(y) * w;
-          row.width = w;
-          row.height = h;
-          row.y = y;
           row.x_begin = part[0];
           row.x_end = part[1];
           t->update_matrices(row);
