@@ -2,6 +2,7 @@
 #include "kernels/flow/farneback.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -88,12 +89,18 @@ int FarnebackFlow::column_parts(int w) const {
   return std::max(1, std::min(threads, w / kMinPart));
 }
 
-int FarnebackFlow::column_part_begin(int k, int parts, int w) {
-  // Multiples of 16: the vector kernels' aligned loads and whole cache lines per part.
-  return k >= parts ? w : k * w / parts / 16 * 16;
+int FarnebackFlow::column_part_begin(int k, int parts, int w) const {
+  // Multiples of 16: the vector kernels' aligned loads and whole cache lines per part. Two
+  // parts split where the balance of the level's last iterations moved them (level_shift_),
+  // each keeping at least 64 columns.
+  if (k <= 0) return 0;
+  if (k >= parts) return w;
+  const int even = k * w / parts / 16 * 16;
+  if (parts != 2) return even;
+  return std::min(std::max(even + level_shift_, 64), (w - 64) / 16 * 16);
 }
 
-FarnebackFlow::PartColumns FarnebackFlow::part_columns(int k, int parts, int w, int m) {
+FarnebackFlow::PartColumns FarnebackFlow::part_columns(int k, int parts, int w, int m) const {
   PartColumns c;
   c.x0 = column_part_begin(k, parts, w);
   c.x1 = column_part_begin(k + 1, parts, w);
@@ -350,6 +357,8 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   // The ring holds the 2m + 1 rows around each row of one batch and the row before them.
   const int ring_rows = 2 * m + 2 + kBoxSolveRows;
   const auto run_part = [&](int k) {
+    const auto start = std::chrono::steady_clock::now();
+    std::chrono::steady_clock::duration waited{0};
     const PartColumns c = part_columns(k, parts, w, m);
     const int x0 = c.x0, x1 = c.x1, lo = c.lo, hi = c.hi;
     ColumnBlock* next_flow = blocks ? &next_flow_b_[static_cast<size_t>(k)] : nullptr;
@@ -410,7 +419,11 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
         bv[i] = blocks ? next_flow->row(1, y) : parts > 1 ? nv_.row(y) : v_.row(y);
       }
       const BoxSpan span{x0, x1, parts > 1 ? box_run_.data() + static_cast<ptrdiff_t>(j) * 5 * kBoxSolveRows : nullptr};
-      if (k > 0) wait_for_at_least(part_solved_[k - 1], j + 1);
+      if (k > 0 && part_solved_[k - 1].load(std::memory_order_acquire) < j + 1) {
+        const auto t = std::chrono::steady_clock::now();
+        wait_for_at_least(part_solved_[k - 1], j + 1);
+        waited += std::chrono::steady_clock::now() - t;
+      }
       t_->box_rows_f64(vsum, add, sub, rows, m, scale, bu, bv, w, span, s.box_scratch.data());
       if (parts > 1) part_solved_[k].store(j + 1, std::memory_order_release);
       if (blocks) {
@@ -428,6 +441,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
         }
       }
     }
+    if (k < 2) part_busy_[k] += std::chrono::steady_clock::now() - start - waited;
   };
   if (parts == 1) {
     run_part(0);
@@ -455,6 +469,7 @@ bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
   std::copy(key, key + 6, level_key_);
   const int count = level_count(W, H, p);
   levels_.assign(static_cast<size_t>(count + 1), Level{});
+  split_shift_.assign(levels_.size(), pending_shift_);
   for (int k = 0; k <= count; ++k) {
     Level& lv = levels_[static_cast<size_t>(k)];
     double scale = 1;
@@ -632,6 +647,8 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
     r0b_ = &level_rb_[prev_slot_][li];
     r1b_ = &level_rb_[1 - prev_slot_][li];
     flow_in_blocks_ = false;
+    level_shift_ = split_shift_[li];
+    part_busy_[0] = part_busy_[1] = std::chrono::steady_clock::duration{0};
     // Each iteration: matrices from the current flow, window average, solve (OpenCV's
     // UpdateMatrices + UpdateFlow, fused into one sweep).
     for (int it = 0; it < p.iterations; ++it) {
@@ -652,6 +669,15 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
         }
       });
       flow_in_blocks_ = false;
+    }
+    // Two parts: move their boundary 16 columns towards the part that worked less (content and
+    // the two CPUs' speeds both differ), for the next frame. Where the columns split changes
+    // no bits, only the time.
+    if (!p.gaussian_window && p.opencv_box_sums && column_parts(w) == 2) {
+      const auto b0 = part_busy_[0].count(), b1 = part_busy_[1].count();
+      if (b0 * 100 > b1 * 104) split_shift_[li] -= 16;
+      else if (b1 * 100 > b0 * 104) split_shift_[li] += 16;
+      split_shift_[li] = std::max(-w / 4, std::min(w / 4, split_shift_[li]));
     }
     std::swap(u_, pu_);
     std::swap(v_, pv_);

@@ -20,7 +20,9 @@
 // All ISAs and all thread counts give bit-identical flow in both modes.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <vector>
 
@@ -62,6 +64,11 @@ class FarnebackFlow {
   Status push_frame(ConstPlane8 frame, const FarnebackParams& params);
   void set_rows(const FarnebackRowTable* rows) { rows_ = rows; }
   void set_thread_pool(ThreadPool* pool) { pool_ = pool; }
+  // At 2 threads the OpenCV-compatible box splits each level's columns in two, the boundary
+  // moving by 16 columns after each frame towards the part that took less time. This sets
+  // every level's offset from the even split (columns, rounded down to 16; for tests — the
+  // flow's bits never depend on it).
+  void set_split_shift(int columns) { std::fill(split_shift_.begin(), split_shift_.end(), columns / 16 * 16); pending_shift_ = columns / 16 * 16; }
 
   // The pyramid sizes compute() will use for a W x H input (for tests and tools).
   static int level_count(int width, int height, const FarnebackParams& params);
@@ -127,7 +134,7 @@ class FarnebackFlow {
   struct PartColumns {
     int x0, x1, lo, hi, b0, b1;
   };
-  static PartColumns part_columns(int k, int parts, int w, int m);
+  PartColumns part_columns(int k, int parts, int w, int m) const;
   // Whether a level w wide uses column blocks with window radius m: columns split over several
   // parts whose halos lie within their neighbours' own columns (one neighbour holds each
   // halo's flow).
@@ -142,7 +149,7 @@ class FarnebackFlow {
   // VM the vertical passes (blurs, polynomial expansion) split into column halves of shared
   // planes took 2-3x the CPU time they take at 1 thread (perf of the 2-thread pair).
   int column_parts(int w) const;
-  static int column_part_begin(int k, int parts, int w);
+  int column_part_begin(int k, int parts, int w) const;
   // Everything about one pyramid level that depends only on sizes and parameters, computed
   // once per input size (so a steady stream of frames allocates nothing).
   struct Level {
@@ -190,6 +197,12 @@ class FarnebackFlow {
   std::vector<ColumnBlock>* r1b_ = nullptr;
   std::vector<ColumnBlock> flow_b_, next_flow_b_;
   bool flow_in_blocks_ = false;  // the level's current flow is in flow_b_, not u_ and v_
+  // Two column parts' boundary offset per level (columns, a multiple of 16), balanced after
+  // each frame from the parts' busy time in its iterations; the current level's offset.
+  std::vector<int> split_shift_;
+  int pending_shift_ = 0;  // set_split_shift's offset, for levels made after it
+  int level_shift_ = 0;
+  std::chrono::steady_clock::duration part_busy_[2] = {};
   Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
   Plane nu_, nv_;          // the flow an iteration writes
   // The OpenCV-compatible box over threads: batches each column part has solved, and per

@@ -70,6 +70,26 @@ TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
   }
 }
 
+// Two column parts split anywhere (the boundary normally follows the parts' measured time):
+// the same bits, including splits whose halos reach past the neighbour (shared planes) and
+// offsets clamped at the 64-column minimum.
+TEST(Farneback, TwoColumnPartsSplitAnywhereGiveTheReferenceBits) {
+  const int w = 283, h = 70;
+  const auto a = texture(w, h, 0, 0, 4), b = texture(w, h, 1.1, 0.6, 4);
+  const Flow ref = run(a, b, w, h, FarnebackParams{}, &farneback_rows_reference(), nullptr);
+  ThreadPool pool(2);
+  for (int shift : {-200, -64, -16, 16, 48, 96, 200}) {
+    Flow got{std::vector<float>(static_cast<size_t>(w) * h), std::vector<float>(static_cast<size_t>(w) * h)};
+    FarnebackFlow ff;
+    ff.set_thread_pool(&pool);
+    ff.set_split_shift(shift);
+    ASSERT_TRUE(ff.compute({a.data(), w, h, w}, {b.data(), w, h, w}, FarnebackParams{}, {got.u.data(), w, h, w},
+                           {got.v.data(), w, h, w}).ok());
+    ASSERT_EQ(0, std::memcmp(ref.u.data(), got.u.data(), ref.u.size() * sizeof(float))) << "shift " << shift;
+    ASSERT_EQ(0, std::memcmp(ref.v.data(), got.v.data(), ref.v.size() * sizeof(float))) << "shift " << shift;
+  }
+}
+
 // Streaming with the thread count changing between frames: the previous frame's expansion,
 // kept from a call with another column split (or none), still gives the pair's bits.
 TEST(Farneback, StreamingAcrossThreadCountsGivesThePairsBits) {
