@@ -671,8 +671,8 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
       flow_in_blocks_ = false;
     }
     // Two parts: move their boundary 16 columns towards the part that worked less (content and
-    // the two CPUs' speeds both differ), for the next frame. Where the columns split changes
-    // no bits, only the time.
+    // the two CPUs' speeds both differ), for the next frame. Where the columns are split
+    // changes no bits, only the time.
     if (!p.gaussian_window && p.opencv_box_sums && column_parts(w) == 2) {
       const auto b0 = part_busy_[0].count(), b1 = part_busy_[1].count();
       if (b0 * 100 > b1 * 104) split_shift_[li] -= 16;

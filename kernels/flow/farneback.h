@@ -66,9 +66,12 @@ class FarnebackFlow {
   void set_thread_pool(ThreadPool* pool) { pool_ = pool; }
   // At 2 threads the OpenCV-compatible box splits each level's columns in two, the boundary
   // moving by 16 columns after each frame towards the part that took less time. This sets
-  // every level's offset from the even split (columns, rounded down to 16; for tests — the
-  // flow's bits never depend on it).
-  void set_split_shift(int columns) { std::fill(split_shift_.begin(), split_shift_.end(), columns / 16 * 16); pending_shift_ = columns / 16 * 16; }
+  // every level's offset from the even split (columns, a multiple of 16 towards zero; for
+  // tests — the flow's bits never depend on it).
+  void set_split_shift(int columns) {
+    pending_shift_ = columns / 16 * 16;
+    std::fill(split_shift_.begin(), split_shift_.end(), pending_shift_);
+  }
 
   // The pyramid sizes compute() will use for a W x H input (for tests and tools).
   static int level_count(int width, int height, const FarnebackParams& params);
