@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Times two builds of one benchmark binary against each other, alternating them round by
+# round: on the noisy development VM (its CPUs' speed changes within minutes) only builds
+# measured in the same minutes compare. Prints one line per binary per round: each selected
+# benchmark's real time.
+#
+#   tools/scripts/ab_bench.sh OLD_BINARY NEW_BINARY FILTER [ROUNDS] [CPU]
+#
+# e.g. tools/scripts/ab_bench.sh /tmp/old/build/bench/bench_frame_dynamics \
+#        build/bench/bench_frame_dynamics 'BM_Farneback_irtrack/threads:2/opencv_sums:1' 6
+# With CPU, both run pinned to that CPU (taskset).
+set -euo pipefail
+if [ $# -lt 3 ]; then
+  sed -n '2,11p' "$0" >&2
+  exit 2
+fi
+old=$1 new=$2 filter=$3 rounds=${4:-6} cpu=${5:-}
+for bin in "$old" "$new"; do
+  [ -x "$bin" ] || { echo "ab_bench: $bin is not an executable" >&2; exit 2; }
+done
+pin=()
+[ -n "$cpu" ] && pin=(taskset -c "$cpu")
+for ((r = 1; r <= rounds; ++r)); do
+  for bin in "$old" "$new"; do
+    label=$([ "$bin" = "$old" ] && echo old || echo new)
+    line=$("${pin[@]}" "$bin" --benchmark_filter="$filter" --benchmark_min_time=0.5 --benchmark_color=false 2>&1 |
+      sed 's/\x1b\[[0-9;]*m//g' | awk '/^BM_/ { printf "%s %s %s  ", $1, $2, $3 }')
+    [ -n "$line" ] || { echo "ab_bench: $bin ran no benchmark matching '$filter'" >&2; exit 1; }
+    echo "round $r $label: $line"
+  done
+done
