@@ -2,6 +2,7 @@
 // recovers known shifts of synthetic textures, and rejects bad input clearly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -31,11 +32,17 @@ std::vector<uint8_t> texture(int w, int h, double dx, double dy, uint32_t seed) 
 
 struct Flow {
   std::vector<float> u, v;
+  Flow(int w, int h) : u(static_cast<size_t>(w) * h), v(static_cast<size_t>(w) * h) {}
+  bool operator==(const Flow& o) const {  // bit for bit
+    return u.size() == o.u.size() && v.size() == o.v.size() &&
+           std::memcmp(u.data(), o.u.data(), u.size() * sizeof(float)) == 0 &&
+           std::memcmp(v.data(), o.v.data(), v.size() * sizeof(float)) == 0;
+  }
 };
 
 Flow run(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, int h, const FarnebackParams& p,
          const FarnebackRowTable* rows, ThreadPool* pool) {
-  Flow f{std::vector<float>(static_cast<size_t>(w) * h), std::vector<float>(static_cast<size_t>(w) * h)};
+  Flow f(w, h);
   FarnebackFlow ff;
   ff.set_rows(rows);
   ff.set_thread_pool(pool);
@@ -63,9 +70,7 @@ TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
       for (int threads : {1, 2, 4}) {
         ThreadPool pool(threads);
         const Flow got = run(a, b, c.w, c.h, p, &farneback_rows_for(isa), &pool);
-        ASSERT_EQ(0, std::memcmp(ref.u.data(), got.u.data(), ref.u.size() * sizeof(float)))
-            << isa_name(isa) << " threads " << threads << " " << c.w << "x" << c.h;
-        ASSERT_EQ(0, std::memcmp(ref.v.data(), got.v.data(), ref.v.size() * sizeof(float)));
+        ASSERT_TRUE(ref == got) << isa_name(isa) << " threads " << threads << " " << c.w << "x" << c.h;
       }
   }
 }
@@ -79,14 +84,13 @@ TEST(Farneback, TwoColumnPartsSplitAnywhereGiveTheReferenceBits) {
   const Flow ref = run(a, b, w, h, FarnebackParams{}, &farneback_rows_reference(), nullptr);
   ThreadPool pool(2);
   for (int shift : {-200, -64, -16, 16, 48, 96, 200}) {
-    Flow got{std::vector<float>(static_cast<size_t>(w) * h), std::vector<float>(static_cast<size_t>(w) * h)};
+    Flow got(w, h);
     FarnebackFlow ff;
     ff.set_thread_pool(&pool);
     ff.set_split_shift(shift);
     ASSERT_TRUE(ff.compute({a.data(), w, h, w}, {b.data(), w, h, w}, FarnebackParams{}, {got.u.data(), w, h, w},
                            {got.v.data(), w, h, w}).ok());
-    ASSERT_EQ(0, std::memcmp(ref.u.data(), got.u.data(), ref.u.size() * sizeof(float))) << "shift " << shift;
-    ASSERT_EQ(0, std::memcmp(ref.v.data(), got.v.data(), ref.v.size() * sizeof(float))) << "shift " << shift;
+    ASSERT_TRUE(ref == got) << "shift " << shift;
   }
 }
 
@@ -103,12 +107,11 @@ TEST(Farneback, StreamingAcrossThreadCountsGivesThePairsBits) {
   ASSERT_TRUE(stream.push_frame({frames[0].data(), w, h, w}, FarnebackParams{}).ok());
   for (int t = 1; t < 6; ++t) {
     stream.set_thread_pool(pools[t - 1]);
-    Flow got{std::vector<float>(static_cast<size_t>(w) * h), std::vector<float>(static_cast<size_t>(w) * h)};
+    Flow got(w, h);
     ASSERT_TRUE(stream.compute_next({frames[t].data(), w, h, w}, FarnebackParams{}, {got.u.data(), w, h, w},
                                     {got.v.data(), w, h, w}).ok());
     const Flow want = run(frames[t - 1], frames[t], w, h, FarnebackParams{}, nullptr, nullptr);
-    ASSERT_EQ(0, std::memcmp(want.u.data(), got.u.data(), want.u.size() * sizeof(float))) << "frame " << t;
-    ASSERT_EQ(0, std::memcmp(want.v.data(), got.v.data(), want.v.size() * sizeof(float))) << "frame " << t;
+    ASSERT_TRUE(want == got) << "frame " << t;
   }
 }
 
@@ -120,12 +123,11 @@ TEST(Farneback, StreamingGivesTheSameBitsAsPairs) {
   FarnebackFlow stream;
   ASSERT_TRUE(stream.push_frame({frames[0].data(), w, h, w}, FarnebackParams{}).ok());
   for (int t = 1; t < 4; ++t) {
-    Flow got{std::vector<float>(static_cast<size_t>(w) * h), std::vector<float>(static_cast<size_t>(w) * h)};
+    Flow got(w, h);
     ASSERT_TRUE(stream.compute_next({frames[t].data(), w, h, w}, FarnebackParams{}, {got.u.data(), w, h, w},
                                     {got.v.data(), w, h, w}).ok());
     const Flow want = run(frames[t - 1], frames[t], w, h, FarnebackParams{}, nullptr, nullptr);
-    ASSERT_EQ(0, std::memcmp(want.u.data(), got.u.data(), want.u.size() * sizeof(float))) << "frame " << t;
-    ASSERT_EQ(0, std::memcmp(want.v.data(), got.v.data(), want.v.size() * sizeof(float)));
+    ASSERT_TRUE(want == got) << "frame " << t;
   }
   // Without a first frame, or after a size change, compute_next is an error.
   FarnebackFlow fresh;
@@ -163,7 +165,8 @@ TEST(Farneback, InitialFlowIsUsed) {
   // Started 8 px off, one iteration cannot come back: the result must differ from the cold
   // start, which proves the initial flow is read (and scaled as the level's flow).
   p.use_initial_flow = true;
-  Flow warm{std::vector<float>(static_cast<size_t>(w) * h, 10.0f), std::vector<float>(static_cast<size_t>(w) * h, 0.0f)};
+  Flow warm(w, h);
+  std::fill(warm.u.begin(), warm.u.end(), 10.0f);
   FarnebackFlow ff;
   ASSERT_TRUE(ff.compute({a.data(), w, h, w}, {b.data(), w, h, w}, p, {warm.u.data(), w, h, w}, {warm.v.data(), w, h, w}).ok());
   const size_t c = static_cast<size_t>(32) * w + 32;
