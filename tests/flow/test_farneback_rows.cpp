@@ -175,24 +175,11 @@ TEST(FarnebackRows, BoxRowsMatchTheReferenceOnEveryIsa) {
           std::vector<double> scratch(box_rows_scratch(m), -3.0);
           const double scale = 1.0 / ((2 * m + 1) * (2 * m + 1));
           // Runs one variant from the start sums: the flow rows, then the final sums.
-          const auto run = [&](const FarnebackRowTable& t, std::vector<std::vector<float>>* flow, std::vector<double>* sums) {
-            *sums = in.start;
-            double* vs[5];
-            for (int p = 0; p < 5; ++p) vs[p] = sums->data() + static_cast<ptrdiff_t>(p) * n;
-            flow->assign(static_cast<size_t>(2 * rows), std::vector<float>(static_cast<size_t>(n), -7.0f));
-            std::vector<float*> u, v;
-            for (int j = 0; j < rows; ++j) {
-              u.push_back((*flow)[static_cast<size_t>(j)].data());
-              v.push_back((*flow)[static_cast<size_t>(rows + j)].data());
-            }
-            t.box_rows_f64(vs, add.data(), sub.data(), rows, m, scale, u.data(), v.data(), n, BoxSpan{0, n, nullptr},
-                           scratch.data());
-          };
-          // The same row split into spans at `cuts` (multiples of 16, as the flow splits
-          // columns over threads), each span with its own copy of the vertical sums and the
-          // running sums handed on: the whole row's flow bits, and each copy holds the whole
-          // row's sums on the columns it slides.
-          const auto run_split = [&](const FarnebackRowTable& t, const std::vector<int>& cuts,
+          // Runs one variant from the start sums over the row split into spans at `cuts`
+          // (multiples of 16, as the flow splits columns over threads), each span with its own
+          // copy of the vertical sums and, with `hand_on`, the running sums handed on: the flow
+          // rows, and each span's final sums (the whole row's on the columns it slides).
+          const auto run_split = [&](const FarnebackRowTable& t, const std::vector<int>& cuts, bool hand_on,
                                      std::vector<std::vector<float>>* flow, std::vector<std::vector<double>>* sums) {
             flow->assign(static_cast<size_t>(2 * rows), std::vector<float>(static_cast<size_t>(n), -7.0f));
             std::vector<float*> u, v;
@@ -207,8 +194,14 @@ TEST(FarnebackRows, BoxRowsMatchTheReferenceOnEveryIsa) {
               double* vs[5];
               for (int p = 0; p < 5; ++p) vs[p] = sums->back().data() + static_cast<ptrdiff_t>(p) * n;
               t.box_rows_f64(vs, add.data(), sub.data(), rows, m, scale, u.data(), v.data(), n,
-                             BoxSpan{cuts[k], cuts[k + 1], hand_over.data()}, scratch.data());
+                             BoxSpan{cuts[k], cuts[k + 1], hand_on ? hand_over.data() : nullptr}, scratch.data());
             }
+          };
+          // The whole row in one call, no hand-over (as one thread runs it).
+          const auto run = [&](const FarnebackRowTable& t, std::vector<std::vector<float>>* flow, std::vector<double>* sums) {
+            std::vector<std::vector<double>> parts;
+            run_split(t, {0, n}, false, flow, &parts);
+            *sums = parts[0];
           };
           std::vector<std::vector<float>> want, got;
           std::vector<double> want_sums, got_sums;
@@ -251,7 +244,7 @@ TEST(FarnebackRows, BoxRowsMatchTheReferenceOnEveryIsa) {
           for (const auto& cuts : splits)
             for (const FarnebackRowTable* t : tables) {
               std::vector<std::vector<double>> part_sums;
-              run_split(*t, cuts, &got, &part_sums);
+              run_split(*t, cuts, true, &got, &part_sums);
               for (int j = 0; j < 2 * rows; ++j)
                 ASSERT_TRUE(same_bits(want[j].data(), got[j].data(), n))
                     << "split at " << cuts[1] << " n=" << n << " m=" << m << " rows=" << rows << " out row " << j;
