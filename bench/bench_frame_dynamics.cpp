@@ -86,6 +86,19 @@ void BM_Farneback_irtrack(benchmark::State& state) {
 BENCHMARK(BM_Farneback_irtrack)->ArgNames({"threads", "opencv_sums"})->ArgsProduct({{1, 2}, {1, 0}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Two threads with each of the box's splits forced (the default, kAuto, times both and keeps
+// the faster): split 1 = column parts, 2 = pipeline.
+void BM_Farneback_irtrack_split(benchmark::State& state) {
+  if (!have_frames(state)) return;
+  FlowBench fb(state);
+  fb.flow.set_box_split(state.range(2) == 1 ? FarnebackFlow::BoxSplit::kColumns : FarnebackFlow::BoxSplit::kPipeline);
+  fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
+  for (auto _ : state) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
+  set_flow_counters(state, fb.w, fb.h);
+}
+BENCHMARK(BM_Farneback_irtrack_split)->ArgNames({"threads", "opencv_sums", "split"})->ArgsProduct({{2}, {1}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The tracker's use: one new frame per call, the previous frame's expansion reused.
 void BM_Farneback_irtrack_streaming(benchmark::State& state) {
   if (!have_frames(state)) return;

@@ -461,6 +461,125 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   }
 }
 
+void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
+  const int w = u_.w, h = u_.h, threads = pool_->threads();
+  const double scale = 1.0 / (winsize * winsize);
+  // One sweep as iterate_opencv_box's with one part, in batches of kBoxSolveRows rows: thread
+  // 0 sums and solves batch j (box_rows_f64 over whole rows, the flow in place) while the
+  // others make the matrix rows batch j + 1 reads first, (last_row(j), last_row(j + 1)],
+  // split into contiguous rows; thread 0 makes none (a batch's box_rows_f64 costs about as
+  // much as its 8 matrix rows). The ring holds the rows of two consecutive batches. Every
+  // matrix row and batch is made as with one thread, in the same order per row and batch:
+  // the same bits. Its matrix rows cross cores, which the column parts avoid; on this VM that
+  // costs little in some minutes and much in others (alternating rounds of the two, eighth
+  // and ninth sessions: the pipeline 25 % faster in one phase, 20 % slower in another).
+  const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
+  const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
+  if (scratch_.empty()) scratch_.resize(1);
+  Scratch& s = scratch_[0];
+  const int ring_rows = 2 * m + 2 + 2 * kBoxSolveRows;
+  for (auto& r : s.ring) grow(&r, ring_rows * w);
+  for (int p = 0; p < 5; ++p) grow(&s.vsum[p], w);
+  grow(&s.box_scratch, static_cast<int>(box_rows_scratch(m)));
+  grow(&s.ptrs, 5 * std::max(m, 1));
+  const auto ring = [&](int p, int q) -> float* { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
+  double* const vsum[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
+  const auto make_rows = [&](int q0, int q1) {
+    for (int q = q0; q < q1; ++q) {
+      float* const out[5] = {ring(0, q), ring(1, q), ring(2, q), ring(3, q), ring(4, q)};
+      update_matrix_row(q, out, 0, w);
+    }
+  };
+  const auto solve_batch = [&](int j) {
+    if (j == 0) {  // the vertical sums before row 0, from matrix rows 0 .. m - 1
+      if (m == 0) {
+        for (int p = 0; p < 5; ++p) std::fill(vsum[p], vsum[p] + w, 0.0);
+      } else {
+        for (int p = 0; p < 5; ++p)
+          for (int q = 0; q < m; ++q) s.ptrs[static_cast<size_t>(p * m + q)] = ring(p, std::min(q, h - 1));
+        t_->vsum_init_f64(vsum, s.ptrs.data(), m, w);
+      }
+    }
+    const int y0 = j * kBoxSolveRows, rows = std::min(kBoxSolveRows, h - y0);
+    const float* add[5 * kBoxSolveRows];
+    const float* sub[5 * kBoxSolveRows];
+    float* bu[kBoxSolveRows];
+    float* bv[kBoxSolveRows];
+    for (int i = 0; i < rows; ++i) {
+      const int y = y0 + i;
+      for (int p = 0; p < 5; ++p) {
+        add[p * rows + i] = ring(p, std::min(y + m, h - 1));
+        sub[p * rows + i] = ring(p, std::max(y - m - 1, 0));
+      }
+      bu[i] = u_.row(y);
+      bv[i] = v_.row(y);
+    }
+    t_->box_rows_f64(vsum, add, sub, rows, m, scale, bu, bv, w, BoxSpan{0, w, nullptr}, s.box_scratch.data());
+  };
+  // Helper t's (1 .. threads - 1) rows of the stage batch j reads first.
+  const auto share = [&](int j, int t, int* q0, int* q1) {
+    const int lo = last_row(j - 1) + 1, n = last_row(j) + 1 - lo;
+    *q0 = lo + static_cast<int>(static_cast<int64_t>(n) * (t - 1) / (threads - 1));
+    *q1 = lo + static_cast<int>(static_cast<int64_t>(n) * t / (threads - 1));
+  };
+  if (part_solved_size_ < threads + 1) {
+    part_solved_.reset(new std::atomic<int>[static_cast<size_t>(threads + 1)]);
+    part_solved_size_ = threads + 1;
+  }
+  // [0]: batches solved; [t]: stages helper t has made its rows of.
+  for (int t = 0; t <= threads; ++t) part_solved_[t].store(0, std::memory_order_relaxed);
+  std::atomic<int>& solved = part_solved_[0];
+  pool_->parallel_for(static_cast<size_t>(threads), [&](size_t tb, size_t te, int) {
+    for (size_t tt = tb; tt < te; ++tt) {
+      const int t = static_cast<int>(tt);
+      for (int j = 0; j < batches; ++j) {
+        if (t == 0) {
+          for (int o = 1; o < threads; ++o) wait_for_at_least(part_solved_[o], j + 1);
+          solve_batch(j);
+          solved.store(j + 1, std::memory_order_release);
+          continue;
+        }
+        int q0, q1;
+        share(j, t, &q0, &q1);
+        wait_for_at_least(solved, j - 1);  // stage j overwrites the ring rows batch j - 2 read
+        make_rows(q0, q1);
+        part_solved_[t].store(j + 1, std::memory_order_release);
+      }
+    }
+  });
+}
+
+double FarnebackFlow::SplitTiming::estimate(int k) const {
+  static_assert(kSamples == 3, "the median below is of three");
+  const double* v = ms[k];
+  if (count[k] >= 3) return std::max(std::min(v[0], v[1]), std::min(std::max(v[0], v[1]), v[2]));
+  return count[k] == 2 ? std::min(v[0], v[1]) : v[0];
+}
+
+FarnebackFlow::BoxSplit FarnebackFlow::choose_box_split(size_t li) const {
+  if (pool_ == nullptr || pool_->threads() < 2) return BoxSplit::kColumns;  // one part: the sweep in place
+  if (box_split_ != BoxSplit::kAuto) return box_split_;
+  // Both splits in turn until each has its samples (columns first), then the faster, with
+  // the other again every kRetry frames: the VM's phases change which one wins within minutes.
+  constexpr int kRetry = 16;
+  const SplitTiming& t = split_timing_[li];
+  if (std::min(t.count[0], t.count[1]) < SplitTiming::kSamples)
+    return t.count[1] < t.count[0] ? BoxSplit::kPipeline : BoxSplit::kColumns;
+  const BoxSplit faster = t.estimate(0) <= t.estimate(1) ? BoxSplit::kColumns : BoxSplit::kPipeline;
+  if (t.since_other + 1 < kRetry) return faster;
+  return faster == BoxSplit::kColumns ? BoxSplit::kPipeline : BoxSplit::kColumns;
+}
+
+void FarnebackFlow::record_box_split(size_t li, BoxSplit used, std::chrono::steady_clock::duration took) {
+  if (pool_ == nullptr || pool_->threads() < 2 || box_split_ != BoxSplit::kAuto) return;
+  SplitTiming& t = split_timing_[li];
+  const int k = used == BoxSplit::kColumns ? 0 : 1;
+  t.ms[k][t.count[k] % SplitTiming::kSamples] = std::chrono::duration<double, std::milli>(took).count();
+  ++t.count[k];
+  const bool ran_faster = t.count[1 - k] == 0 || t.estimate(k) <= t.estimate(1 - k);
+  t.since_other = ran_faster ? t.since_other + 1 : 0;
+}
+
 bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
   const double key[6] = {static_cast<double>(W), static_cast<double>(H), p.pyr_scale,
                          static_cast<double>(p.levels), static_cast<double>(p.winsize),
@@ -470,6 +589,8 @@ bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
   const int count = level_count(W, H, p);
   levels_.assign(static_cast<size_t>(count + 1), Level{});
   split_shift_.assign(levels_.size(), pending_shift_);
+  split_timing_.assign(levels_.size(), SplitTiming{});
+  split_used_.assign(levels_.size(), BoxSplit::kColumns);
   for (int k = 0; k <= count; ++k) {
     Level& lv = levels_[static_cast<size_t>(k)];
     double scale = 1;
@@ -651,8 +772,13 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
     part_busy_[0] = part_busy_[1] = std::chrono::steady_clock::duration{0};
     // Each iteration: matrices from the current flow, window average, solve (OpenCV's
     // UpdateMatrices + UpdateFlow, fused into one sweep).
+    const bool opencv_box = !p.gaussian_window && p.opencv_box_sums;
+    const BoxSplit split = opencv_box ? choose_box_split(li) : BoxSplit::kColumns;
+    split_used_[li] = split;
+    const auto started = std::chrono::steady_clock::now();
     for (int it = 0; it < p.iterations; ++it) {
-      if (!p.gaussian_window && p.opencv_box_sums) iterate_opencv_box(m, p.winsize);
+      if (opencv_box && split == BoxSplit::kPipeline) iterate_opencv_pipeline(m, p.winsize);
+      else if (opencv_box) iterate_opencv_box(m, p.winsize);
       else iterate(m, p.gaussian_window ? 1.0f : box_scale, p.gaussian_window ? window_.data() : nullptr);
     }
     if (flow_in_blocks_) {  // each part's own columns back into the planes
@@ -670,10 +796,11 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
       });
       flow_in_blocks_ = false;
     }
+    if (opencv_box) record_box_split(li, split, std::chrono::steady_clock::now() - started);
     // Two parts: move their boundary 16 columns towards the part that worked less (content and
     // the two CPUs' speeds both differ), for the next frame. Where the columns are split
     // changes no bits, only the time.
-    if (!p.gaussian_window && p.opencv_box_sums && column_parts(w) == 2) {
+    if (opencv_box && split == BoxSplit::kColumns && column_parts(w) == 2) {
       const auto b0 = part_busy_[0].count(), b1 = part_busy_[1].count();
       if (b0 * 100 > b1 * 104) split_shift_[li] -= 16;
       else if (b1 * 100 > b0 * 104) split_shift_[li] += 16;

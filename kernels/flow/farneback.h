@@ -73,6 +73,21 @@ class FarnebackFlow {
     std::fill(split_shift_.begin(), split_shift_.end(), pending_shift_);
   }
 
+  // How several threads share the OpenCV-compatible box (the default window): each level's
+  // columns split into parts, one per thread; or a pipeline, one thread summing and solving
+  // while the others make the next rows' matrices. On this VM either can be the faster one by
+  // 25 % depending on the minutes (see iterate_opencv_pipeline), so by default (kAuto) each
+  // level times both and keeps the faster, trying the other again every few frames. The
+  // flow's bits never depend on the choice; forcing one is for tests and benchmarks.
+  enum class BoxSplit { kAuto, kColumns, kPipeline };
+  void set_box_split(BoxSplit split) { box_split_ = split; }
+  // The split the last call used at pyramid level `level` (0: full resolution; kColumns at
+  // one thread and for the other windows).
+  BoxSplit last_box_split(int level) const {
+    return level >= 0 && level < static_cast<int>(split_used_.size()) ? split_used_[static_cast<size_t>(level)]
+                                                                        : BoxSplit::kColumns;
+  }
+
   // The pyramid sizes compute() will use for a W x H input (for tests and tools).
   static int level_count(int width, int height, const FarnebackParams& params);
 
@@ -177,6 +192,11 @@ class FarnebackFlow {
   void iterate(int m, float scale, const float* kernel);
   // The same iteration with OpenCV's running float64 box sums, columns split over threads.
   void iterate_opencv_box(int m, int winsize);
+  // The same with the threads in a pipeline over the rows (at least 2 threads).
+  void iterate_opencv_pipeline(int m, int winsize);
+  // The box split this frame uses at level li (kAuto resolved), and the time it took.
+  BoxSplit choose_box_split(size_t li) const;
+  void record_box_split(size_t li, BoxSplit used, std::chrono::steady_clock::duration took);
 
   const FarnebackRowTable* rows_ = nullptr;
   const FarnebackRowTable* t_ = nullptr;  // resolved for the current call
@@ -206,6 +226,20 @@ class FarnebackFlow {
   int pending_shift_ = 0;  // set_split_shift's offset, for levels made after it
   int level_shift_ = 0;
   std::chrono::steady_clock::duration part_busy_[2] = {};
+  BoxSplit box_split_ = BoxSplit::kAuto;
+  // Per level, for kAuto: the last kSamples times of the level's iterations with each split
+  // ([0] columns, [1] pipeline), how many there are, and frames since the slower one ran.
+  struct SplitTiming {
+    static constexpr int kSamples = 3;
+    double ms[2][kSamples] = {};
+    int count[2] = {0, 0};
+    int since_other = 0;
+    // The median of a split's samples (a frame that paid for an allocation, or that the VM
+    // descheduled, is one of them; the median drops it); the smallest until there are three.
+    double estimate(int k) const;
+  };
+  std::vector<SplitTiming> split_timing_;
+  std::vector<BoxSplit> split_used_;  // per level, by the last call
   Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
   Plane nu_, nv_;          // the flow an iteration writes
   // The OpenCV-compatible box over threads: batches each column part has solved, and per

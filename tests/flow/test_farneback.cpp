@@ -41,11 +41,13 @@ struct Flow {
 };
 
 Flow run(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, int h, const FarnebackParams& p,
-         const FarnebackRowTable* rows, ThreadPool* pool) {
+         const FarnebackRowTable* rows, ThreadPool* pool,
+         FarnebackFlow::BoxSplit split = FarnebackFlow::BoxSplit::kAuto) {
   Flow f(w, h);
   FarnebackFlow ff;
   ff.set_rows(rows);
   ff.set_thread_pool(pool);
+  ff.set_box_split(split);
   const Status st = ff.compute({a.data(), w, h, w}, {b.data(), w, h, w}, p, {f.u.data(), w, h, w}, {f.v.data(), w, h, w});
   EXPECT_TRUE(st.ok()) << st.message();
   return f;
@@ -53,7 +55,8 @@ Flow run(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, in
 
 TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
   // (283 wide: 2 and 4 column parts at 2 and 4 threads, with column blocks; with winsize 151
-  // their halos reach past the neighbours' columns, so the parts share the planes instead.)
+  // their halos reach past the neighbours' columns, so the parts share the planes instead.
+  // Every case with each way several threads share the box: column parts and the pipeline.)
   struct Case { int w, h; bool gaussian; int poly_n; bool opencv_sums; int winsize = 9; };
   for (const Case c : {Case{16, 16, false, 5, true}, Case{37, 23, false, 5, true}, Case{80, 64, true, 7, true},
                        Case{160, 128, false, 5, true}, Case{160, 128, false, 5, false}, Case{37, 23, false, 7, false},
@@ -69,8 +72,11 @@ TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
     for (Isa isa : available_isas())
       for (int threads : {1, 2, 4}) {
         ThreadPool pool(threads);
-        const Flow got = run(a, b, c.w, c.h, p, &farneback_rows_for(isa), &pool);
-        ASSERT_TRUE(ref == got) << isa_name(isa) << " threads " << threads << " " << c.w << "x" << c.h;
+        for (auto split : {FarnebackFlow::BoxSplit::kColumns, FarnebackFlow::BoxSplit::kPipeline}) {
+          const Flow got = run(a, b, c.w, c.h, p, &farneback_rows_for(isa), &pool, split);
+          ASSERT_TRUE(ref == got) << isa_name(isa) << " threads " << threads << " " << c.w << "x" << c.h
+                                  << (split == FarnebackFlow::BoxSplit::kPipeline ? " pipeline" : " columns");
+        }
       }
   }
 }
@@ -113,6 +119,30 @@ TEST(Farneback, StreamingAcrossThreadCountsGivesThePairsBits) {
     const Flow want = run(frames[t - 1], frames[t], w, h, FarnebackParams{}, nullptr, nullptr);
     ASSERT_TRUE(want == got) << "frame " << t;
   }
+}
+
+// Streaming at 2 threads with the box split chosen by time (the default): the first frames
+// take the two splits in turn and later ones the faster, or the other now and then; every
+// frame has the pair's bits whichever ran, at every level.
+TEST(Farneback, StreamingWhileTheBoxSplitChangesGivesThePairsBits) {
+  const int w = 283, h = 150;
+  std::vector<std::vector<uint8_t>> frames;
+  for (int t = 0; t < 10; ++t) frames.push_back(texture(w, h, 0.5 * t, 0.3 * t, 5));
+  ThreadPool two(2);
+  FarnebackFlow stream;
+  stream.set_thread_pool(&two);
+  ASSERT_TRUE(stream.push_frame({frames[0].data(), w, h, w}, FarnebackParams{}).ok());
+  int used[2] = {0, 0};  // frames whose full-resolution level ran column parts / the pipeline
+  for (int t = 1; t < 10; ++t) {
+    Flow got(w, h);
+    ASSERT_TRUE(stream.compute_next({frames[t].data(), w, h, w}, FarnebackParams{}, {got.u.data(), w, h, w},
+                                    {got.v.data(), w, h, w}).ok());
+    ++used[stream.last_box_split(0) == FarnebackFlow::BoxSplit::kPipeline ? 1 : 0];
+    const Flow want = run(frames[t - 1], frames[t], w, h, FarnebackParams{}, nullptr, nullptr);
+    ASSERT_TRUE(want == got) << "frame " << t;
+  }
+  EXPECT_GE(used[0], 3);  // each split's three timing samples come first
+  EXPECT_GE(used[1], 3);
 }
 
 TEST(Farneback, StreamingGivesTheSameBitsAsPairs) {
