@@ -27,3 +27,7 @@ target_link_libraries(bench_kernels PRIVATE irtrack_kernels benchmark::benchmark
 target_compile_definitions(bench_kernels PRIVATE IRTRACK_LAYER_SHAPES_CSV="${PROJECT_SOURCE_DIR}/bench/layer_shapes.csv")
 target_include_directories(bench_kernels PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(bench_kernels PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_memory bench_memory.cpp)
+target_link_libraries(bench_memory PRIVATE benchmark::benchmark Threads::Threads)
+set_target_properties(bench_memory PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

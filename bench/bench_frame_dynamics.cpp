@@ -75,11 +75,15 @@ struct FlowBench {
   FloatPlane pv() { return {v.data(), w, h, w}; }
 };
 
+// Untimed calls before the timed ones, for a video's steady state: buffers are sized on the
+// first frame (steady state allocates nothing), and at several threads the first six frames
+// time the box's two splits in turn before the faster is kept (FarnebackFlow::BoxSplit).
+constexpr int kWarmupCalls = 8;
+
 void BM_Farneback_irtrack(benchmark::State& state) {
   if (!have_frames(state)) return;
   FlowBench fb(state);
-  // One untimed call: buffers are sized on the first frame (steady state allocates nothing).
-  fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
+  for (int i = 0; i < kWarmupCalls; ++i) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
   for (auto _ : state) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
   set_flow_counters(state, fb.w, fb.h);
 }
@@ -92,7 +96,7 @@ void BM_Farneback_irtrack_split(benchmark::State& state) {
   if (!have_frames(state)) return;
   FlowBench fb(state);
   fb.flow.set_box_split(state.range(2) == 1 ? FarnebackFlow::BoxSplit::kColumns : FarnebackFlow::BoxSplit::kPipeline);
-  fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
+  for (int i = 0; i < kWarmupCalls; ++i) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
   for (auto _ : state) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
   set_flow_counters(state, fb.w, fb.h);
 }
@@ -104,8 +108,11 @@ void BM_Farneback_irtrack_streaming(benchmark::State& state) {
   if (!have_frames(state)) return;
   FlowBench fb(state);
   fb.flow.push_frame(fb.frame(true), fb.params);
-  fb.flow.compute_next(fb.frame(false), fb.params, fb.pu(), fb.pv());  // untimed warm-up
-  bool first = true;
+  bool first = false;
+  for (int i = 0; i < kWarmupCalls; ++i) {
+    fb.flow.compute_next(fb.frame(first), fb.params, fb.pu(), fb.pv());
+    first = !first;
+  }
   for (auto _ : state) {
     fb.flow.compute_next(fb.frame(first), fb.params, fb.pu(), fb.pv());
     first = !first;
@@ -197,6 +204,10 @@ int main(int argc, char** argv) {
         flow_pairs.push_back({std::string(kind) + "/threads:" + std::to_string(threads) + "/opencv_sums:" +
                                   std::to_string(sums) + "/real_time",
                               "BM_Farneback_opencv/threads:" + std::to_string(threads) + "/real_time"});
+  for (int split : {1, 2})
+    flow_pairs.push_back({"BM_Farneback_irtrack_split/threads:2/opencv_sums:1/split:" + std::to_string(split) +
+                              "/real_time",
+                          "BM_Farneback_opencv/threads:2/real_time"});
   reporter.print_ratios(flow_pairs, "farneback 640x512");
   reporter.print_ratios({{"BM_GrayFdFusedInput/avx512/real_time", "BM_MemcpyTensorPeer/real_time"},
                          {"BM_GrayFdFusedInput/avx2/real_time", "BM_MemcpyTensorPeer/real_time"},

@@ -560,8 +560,9 @@ FarnebackFlow::BoxSplit FarnebackFlow::choose_box_split(size_t li) const {
   if (pool_ == nullptr || pool_->threads() < 2) return BoxSplit::kColumns;  // one part: the sweep in place
   if (box_split_ != BoxSplit::kAuto) return box_split_;
   // Both splits in turn until each has its samples (columns first), then the faster, with
-  // the other again every kRetry frames: the VM's phases change which one wins within minutes.
-  constexpr int kRetry = 16;
+  // the other again every kRetry frames (1.3 s of a 25 fps video; the other costs up to 25 %
+  // more for that frame): the VM's phases change which one wins within minutes.
+  constexpr int kRetry = 32;
   const SplitTiming& t = split_timing_[li];
   if (std::min(t.count[0], t.count[1]) < SplitTiming::kSamples)
     return t.count[1] < t.count[0] ? BoxSplit::kPipeline : BoxSplit::kColumns;
