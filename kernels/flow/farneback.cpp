@@ -316,9 +316,8 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   // (box_slid_columns), into its own ring and slides its own vertical sums, so no matrix row
   // crosses cores; only the horizontal running sums, sequential along x, pass from part to
   // part: 5 x kBoxSolveRows doubles per batch (BoxSpan::run), so part k solves batch j after
-  // part k - 1 has. (A pipeline over rows — one thread solving while the others made the next
-  // batch's matrix rows — gained 1.09x at 2 threads in the seventh session: the solving thread
-  // read every matrix row from the other core's cache.) Halo columns are made by both
+  // part k - 1 has. (The other split, iterate_opencv_pipeline, moves every matrix row from
+  // core to core; solve_levels times both.) Halo columns are made by both
   // neighbours with the same bits, and the vertical sums of a column are the same operations
   // whichever part slides them, so every split gives one part's bits.
   // With column blocks (use_blocks) each part reads R, and reads and writes the flow, in
@@ -471,8 +470,10 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
   // much as its 8 matrix rows). The ring holds the rows of two consecutive batches. Every
   // matrix row and batch is made as with one thread, in the same order per row and batch:
   // the same bits. Its matrix rows cross cores, which the column parts avoid; on this VM that
-  // costs little in some minutes and much in others (alternating rounds of the two, eighth
-  // and ninth sessions: the pipeline 25 % faster in one phase, 20 % slower in another).
+  // costs little in some minutes and much in others: bench_frame_dynamics'
+  // BM_Farneback_irtrack_split ran the pipeline 6.7-6.8 ms and the columns 8.3-8.6 while
+  // bench_memory's BM_ReadWrittenBy read the other CPU's writes at 107-109 GB/s, and 11.5-14.3
+  // against 9.2-10.4 ms while it read them at 32-41 GB/s (its own at 80-110).
   const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
   const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
   if (scratch_.empty()) scratch_.resize(1);

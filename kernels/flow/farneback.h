@@ -123,7 +123,9 @@ class FarnebackFlow {
   // multiple of 16) on 64-byte boundaries, with readable padding around. One thread's block of
   // planes split by columns (see iterate_opencv_box), copied from the planes once per frame:
   // on this VM two threads sweeping the two column halves of shared planes each ran about
-  // 1.5x slower than on blocks of their own (a throwaway harness of the level-0 sweep).
+  // 1.5x slower than on blocks of their own (a throwaway harness of the level-0 sweep). Not
+  // for sharing: one thread alone reads a column half of planes (1280-byte runs 2560 bytes
+  // apart) 1.5x slower than a row half (bench_memory's BM_PlaneRead).
   struct ColumnBlock {
     static constexpr size_t kPad = 64;
     AlignedVector<float> data;
@@ -164,8 +166,9 @@ class FarnebackFlow {
   // The OpenCV-compatible box splits each level's columns into parts, part k on thread k
   // (see iterate_opencv_box): column_parts(w) parts of a level w wide; part k is
   // [column_part_begin(k), column_part_begin(k + 1)). Every other step splits rows: on this
-  // VM the vertical passes (blurs, polynomial expansion) split into column halves of shared
-  // planes took 2-3x the CPU time they take at 1 thread (perf of the 2-thread pair).
+  // VM the vertical passes (blurs, polynomial expansion) split into column halves of the
+  // planes took 2-3x the CPU time they take at 1 thread (perf of the 2-thread pair; the
+  // column halves' short runs, as BM_PlaneRead).
   int column_parts(int w) const;
   int column_part_begin(int k, int parts, int w) const;
   // Everything about one pyramid level that depends only on sizes and parameters, computed
