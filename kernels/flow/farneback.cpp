@@ -306,6 +306,37 @@ void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
   std::swap(v_, nv_);
 }
 
+template <class Ring, class FlowRow>
+void FarnebackFlow::box_batch(int j, int m, double scale, const Ring& ring, double* const vsum[5], int lo, int hi,
+                              const BoxSpan& span, const FlowRow& flow_row, Scratch& s) const {
+  const int w = u_.w, h = u_.h;
+  if (j == 0) {  // the vertical sums before row 0, from matrix rows 0 .. m - 1
+    if (m == 0) {
+      for (int p = 0; p < 5; ++p) std::fill(vsum[p] + lo, vsum[p] + hi, 0.0);
+    } else {
+      for (int p = 0; p < 5; ++p)
+        for (int q = 0; q < m; ++q) s.ptrs[static_cast<size_t>(p * m + q)] = ring(p, std::min(q, h - 1)) + lo;
+      double* const at_lo[5] = {vsum[0] + lo, vsum[1] + lo, vsum[2] + lo, vsum[3] + lo, vsum[4] + lo};
+      t_->vsum_init_f64(at_lo, s.ptrs.data(), m, hi - lo);
+    }
+  }
+  const int y0 = j * kBoxSolveRows, rows = std::min(kBoxSolveRows, h - y0);
+  const float* add[5 * kBoxSolveRows];
+  const float* sub[5 * kBoxSolveRows];
+  float* bu[kBoxSolveRows];
+  float* bv[kBoxSolveRows];
+  for (int i = 0; i < rows; ++i) {
+    const int y = y0 + i;
+    for (int p = 0; p < 5; ++p) {
+      add[p * rows + i] = ring(p, std::min(y + m, h - 1));
+      sub[p * rows + i] = ring(p, std::max(y - m - 1, 0));
+    }
+    bu[i] = flow_row(0, y);
+    bv[i] = flow_row(1, y);
+  }
+  t_->box_rows_f64(vsum, add, sub, rows, m, scale, bu, bv, w, span, s.box_scratch.data());
+}
+
 void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   const int w = u_.w, h = u_.h;
   const double scale = 1.0 / (winsize * winsize);
@@ -388,44 +419,26 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     grow(&s.ptrs, 5 * std::max(m, 1));
     const auto ring = [&](int p, int q) -> float* { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
     double* const vsum[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
+    const auto flow_row = [&](int pl, int y) -> float* {
+      if (blocks) return next_flow->row(pl, y);
+      if (parts > 1) return (pl == 0 ? nu_ : nv_).row(y);
+      return (pl == 0 ? u_ : v_).row(y);
+    };
     for (int j = 0; j < batches; ++j) {
       for (int q = last_row(j - 1) + 1; q <= last_row(j); ++q) {
         float* const out[5] = {ring(0, q), ring(1, q), ring(2, q), ring(3, q), ring(4, q)};
         update_matrix_row(q, out, lo, hi, blocks ? k : -1);
       }
-      if (j == 0) {  // the vertical sums before row 0, from matrix rows 0 .. m - 1
-        if (m == 0) {
-          for (int p = 0; p < 5; ++p) std::fill(vsum[p] + lo, vsum[p] + hi, 0.0);
-        } else {
-          for (int p = 0; p < 5; ++p)
-            for (int q = 0; q < m; ++q) s.ptrs[static_cast<size_t>(p * m + q)] = ring(p, std::min(q, h - 1)) + lo;
-          double* const at_lo[5] = {vsum[0] + lo, vsum[1] + lo, vsum[2] + lo, vsum[3] + lo, vsum[4] + lo};
-          t_->vsum_init_f64(at_lo, s.ptrs.data(), m, hi - lo);
-        }
-      }
-      const int y0 = j * kBoxSolveRows, rows = std::min(kBoxSolveRows, h - y0);
-      const float* add[5 * kBoxSolveRows];
-      const float* sub[5 * kBoxSolveRows];
-      float* bu[kBoxSolveRows];
-      float* bv[kBoxSolveRows];
-      for (int i = 0; i < rows; ++i) {
-        const int y = y0 + i;
-        for (int p = 0; p < 5; ++p) {
-          add[p * rows + i] = ring(p, std::min(y + m, h - 1));
-          sub[p * rows + i] = ring(p, std::max(y - m - 1, 0));
-        }
-        bu[i] = blocks ? next_flow->row(0, y) : parts > 1 ? nu_.row(y) : u_.row(y);
-        bv[i] = blocks ? next_flow->row(1, y) : parts > 1 ? nv_.row(y) : v_.row(y);
-      }
-      const BoxSpan span{x0, x1, parts > 1 ? box_run_.data() + static_cast<ptrdiff_t>(j) * 5 * kBoxSolveRows : nullptr};
       if (k > 0 && part_solved_[k - 1].load(std::memory_order_acquire) < j + 1) {
         const auto t = std::chrono::steady_clock::now();
         wait_for_at_least(part_solved_[k - 1], j + 1);
         waited += std::chrono::steady_clock::now() - t;
       }
-      t_->box_rows_f64(vsum, add, sub, rows, m, scale, bu, bv, w, span, s.box_scratch.data());
+      const BoxSpan span{x0, x1, parts > 1 ? box_run_.data() + static_cast<ptrdiff_t>(j) * 5 * kBoxSolveRows : nullptr};
+      box_batch(j, m, scale, ring, vsum, lo, hi, span, flow_row, s);
       if (parts > 1) part_solved_[k].store(j + 1, std::memory_order_release);
       if (blocks) {
+        const int y0 = j * kBoxSolveRows, rows = std::min(kBoxSolveRows, h - y0);
         // The neighbours' halos: their next blocks' columns that are this part's own. Read
         // only in the next iteration (after this one's join).
         for (int nb : {k - 1, k + 1}) {
@@ -491,32 +504,8 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
       update_matrix_row(q, out, 0, w);
     }
   };
-  const auto solve_batch = [&](int j) {
-    if (j == 0) {  // the vertical sums before row 0, from matrix rows 0 .. m - 1
-      if (m == 0) {
-        for (int p = 0; p < 5; ++p) std::fill(vsum[p], vsum[p] + w, 0.0);
-      } else {
-        for (int p = 0; p < 5; ++p)
-          for (int q = 0; q < m; ++q) s.ptrs[static_cast<size_t>(p * m + q)] = ring(p, std::min(q, h - 1));
-        t_->vsum_init_f64(vsum, s.ptrs.data(), m, w);
-      }
-    }
-    const int y0 = j * kBoxSolveRows, rows = std::min(kBoxSolveRows, h - y0);
-    const float* add[5 * kBoxSolveRows];
-    const float* sub[5 * kBoxSolveRows];
-    float* bu[kBoxSolveRows];
-    float* bv[kBoxSolveRows];
-    for (int i = 0; i < rows; ++i) {
-      const int y = y0 + i;
-      for (int p = 0; p < 5; ++p) {
-        add[p * rows + i] = ring(p, std::min(y + m, h - 1));
-        sub[p * rows + i] = ring(p, std::max(y - m - 1, 0));
-      }
-      bu[i] = u_.row(y);
-      bv[i] = v_.row(y);
-    }
-    t_->box_rows_f64(vsum, add, sub, rows, m, scale, bu, bv, w, BoxSpan{0, w, nullptr}, s.box_scratch.data());
-  };
+  const auto flow_row = [&](int pl, int y) -> float* { return (pl == 0 ? u_ : v_).row(y); };
+  const auto solve_batch = [&](int j) { box_batch(j, m, scale, ring, vsum, 0, w, BoxSpan{0, w, nullptr}, flow_row, s); };
   // Helper t's (1 .. threads - 1) rows of the stage batch j reads first.
   const auto share = [&](int j, int t, int* q0, int* q1) {
     const int lo = last_row(j - 1) + 1, n = last_row(j) + 1 - lo;

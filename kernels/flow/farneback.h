@@ -197,6 +197,12 @@ class FarnebackFlow {
   void iterate_opencv_box(int m, int winsize);
   // The same with the threads in a pipeline over the rows (at least 2 threads).
   void iterate_opencv_pipeline(int m, int winsize);
+  // Batch j of either sweep, on columns [lo, hi) of the matrix rows in a ring (ring(p, q):
+  // plane p of matrix row q): at j == 0 the vertical sums' start from rows 0 .. m - 1, then
+  // box_rows_f64 of the batch's rows on `span`, row y's new flow into flow_row(0 or 1, y).
+  template <class Ring, class FlowRow>
+  void box_batch(int j, int m, double scale, const Ring& ring, double* const vsum[5], int lo, int hi,
+                 const BoxSpan& span, const FlowRow& flow_row, Scratch& s) const;
   // The box split this frame uses at level li (kAuto resolved), and the time it took.
   BoxSplit choose_box_split(size_t li) const;
   void record_box_split(size_t li, BoxSplit used, std::chrono::steady_clock::duration took);
