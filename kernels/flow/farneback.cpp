@@ -484,9 +484,10 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
   // matrix row and batch is made as with one thread, in the same order per row and batch:
   // the same bits. Its matrix rows cross cores, which the column parts avoid; on this VM that
   // costs little in some minutes and much in others: bench_frame_dynamics'
-  // BM_Farneback_irtrack_split ran the pipeline 6.7-6.8 ms and the columns 8.3-8.6 while
-  // bench_memory's BM_ReadWrittenBy read the other CPU's writes at 107-109 GB/s, and 11.5-14.3
-  // against 9.2-10.4 ms while it read them at 32-41 GB/s (its own at 80-110).
+  // BM_Farneback_irtrack_split ran the pipeline at 6.7-7.0 ms and the columns at 8.3-8.7 in
+  // minutes when one CPU read the other's writes at 107-109 GB/s (a throwaway probe like
+  // bench_memory's BM_ReadWrittenBy), and at 11.2-15.1 against 9.1-11.1 ms when it read them
+  // at 31-41 GB/s (its own at 64-112).
   const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
   const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
   if (scratch_.empty()) scratch_.resize(1);
