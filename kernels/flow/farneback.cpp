@@ -541,22 +541,20 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
 }
 
 double FarnebackFlow::SplitTiming::estimate(int k) const {
-  static_assert(kSamples == 3, "the median below is of three");
-  const double* v = ms[k];
-  if (count[k] >= 3) return std::max(std::min(v[0], v[1]), std::min(std::max(v[0], v[1]), v[2]));
-  return count[k] == 2 ? std::min(v[0], v[1]) : v[0];
+  const int n = std::min(count[k], kSamples);
+  return n == 0 ? 0.0 : *std::min_element(ms[k], ms[k] + n);
 }
 
 FarnebackFlow::BoxSplit FarnebackFlow::choose_box_split(size_t li) const {
   if (pool_ == nullptr || pool_->threads() < 2) return BoxSplit::kColumns;  // one part: the sweep in place
   if (box_split_ != BoxSplit::kAuto) return box_split_;
-  // Both splits in turn until each has its samples (columns first), then the faster, with
-  // the other again every kRetry frames (1.3 s of a 25 fps video; the other costs up to 25 %
-  // more for that frame): the VM's phases change which one wins within minutes.
-  constexpr int kRetry = 32;
+  // Both splits in turn for the first kFirst frames each (columns first; a split's first
+  // frame pays for its buffers), then the faster, with the other again every kRetry frames
+  // (1.3 s of a 25 fps video; the other costs up to 40 % more for that frame): the VM's phases
+  // change which one wins within minutes.
+  constexpr int kFirst = 2, kRetry = 32;
   const SplitTiming& t = split_timing_[li];
-  if (std::min(t.count[0], t.count[1]) < SplitTiming::kSamples)
-    return t.count[1] < t.count[0] ? BoxSplit::kPipeline : BoxSplit::kColumns;
+  if (std::min(t.count[0], t.count[1]) < kFirst) return t.count[1] < t.count[0] ? BoxSplit::kPipeline : BoxSplit::kColumns;
   const BoxSplit faster = t.estimate(0) <= t.estimate(1) ? BoxSplit::kColumns : BoxSplit::kPipeline;
   if (t.since_other + 1 < kRetry) return faster;
   return faster == BoxSplit::kColumns ? BoxSplit::kPipeline : BoxSplit::kColumns;

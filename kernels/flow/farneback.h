@@ -239,12 +239,13 @@ class FarnebackFlow {
   // Per level, for kAuto: the last kSamples times of the level's iterations with each split
   // ([0] columns, [1] pipeline), how many there are, and frames since the slower one ran.
   struct SplitTiming {
-    static constexpr int kSamples = 3;
+    static constexpr int kSamples = 4;
     double ms[2][kSamples] = {};
     int count[2] = {0, 0};
     int since_other = 0;
-    // The median of a split's samples (a frame that paid for an allocation, or that the VM
-    // descheduled, is one of them; the median drops it); the smallest until there are three.
+    // The fastest of a split's last samples: noise here only adds time (a frame that paid for
+    // an allocation or that the VM descheduled; runs of them last several frames, which a
+    // median of three let through).
     double estimate(int k) const;
   };
   std::vector<SplitTiming> split_timing_;

@@ -141,8 +141,8 @@ TEST(Farneback, StreamingWhileTheBoxSplitChangesGivesThePairsBits) {
     const Flow want = run(frames[t - 1], frames[t], w, h, FarnebackParams{}, nullptr, nullptr);
     ASSERT_TRUE(want == got) << "frame " << t;
   }
-  EXPECT_GE(used[0], 3);  // each split's three timing samples come first
-  EXPECT_GE(used[1], 3);
+  EXPECT_GE(used[0], 2);  // each split's first two frames come first
+  EXPECT_GE(used[1], 2);
 }
 
 TEST(Farneback, StreamingGivesTheSameBitsAsPairs) {
