@@ -484,8 +484,8 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
   // matrix row and batch is made as with one thread, in the same order per row and batch:
   // the same bits. Its matrix rows cross cores, which the column parts avoid; on this VM that
   // costs little in some minutes and much in others: bench_frame_dynamics'
-  // BM_Farneback_irtrack_split ran the pipeline at 6.7-7.0 ms and the columns at 8.3-8.7 in
-  // minutes when one CPU read the other's writes at 107-109 GB/s (a throwaway probe like
+  // BM_Farneback_irtrack_split ran the pipeline at 6.73-6.79 ms and the columns at 8.29-8.56
+  // in minutes when one CPU read the other's writes at 107-109 GB/s (a throwaway probe like
   // bench_memory's BM_ReadWrittenBy), and at 11.2-15.1 against 9.1-11.1 ms when it read them
   // at 31-41 GB/s (its own at 64-112).
   const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;

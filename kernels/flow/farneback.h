@@ -75,8 +75,8 @@ class FarnebackFlow {
 
   // How several threads share the OpenCV-compatible box (the default window): each level's
   // columns split into parts, one per thread; or a pipeline, one thread summing and solving
-  // while the others make the next rows' matrices. On this VM either can be the faster one by
-  // 25 % depending on the minutes (see iterate_opencv_pipeline), so by default (kAuto) each
+  // while the others make the next rows' matrices. On this VM either can be the faster one, by
+  // 20-40 %, depending on the minutes (see iterate_opencv_pipeline), so by default (kAuto) each
   // level times both and keeps the faster, trying the other again every 32 frames. The
   // flow's bits never depend on the choice; forcing one is for tests and benchmarks.
   enum class BoxSplit { kAuto, kColumns, kPipeline };
@@ -252,8 +252,9 @@ class FarnebackFlow {
   std::vector<BoxSplit> split_used_;  // per level, by the last call
   Plane u_, v_, pu_, pv_;  // flow at this level and the previous (coarser) one
   Plane nu_, nv_;          // the flow an iteration writes
-  // The OpenCV-compatible box over threads: batches each column part has solved, and per
-  // batch the horizontal running sums handed from one part to the next (BoxSpan::run).
+  // The OpenCV-compatible box over threads: batches each column part has solved (the
+  // pipeline: [0] batches solved, [t] stages helper t has made), and per batch the
+  // horizontal running sums handed from one part to the next (BoxSpan::run).
   std::unique_ptr<std::atomic<int>[]> part_solved_;
   int part_solved_size_ = 0;
   std::vector<double> box_run_;
