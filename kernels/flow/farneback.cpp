@@ -550,13 +550,15 @@ FarnebackFlow::BoxSplit FarnebackFlow::choose_box_split(size_t li) const {
   if (box_split_ != BoxSplit::kAuto) return box_split_;
   // Both splits in turn for the first kFirst frames each (columns first; a split's first
   // frame pays for its buffers), then the faster, with the other again every kRetry frames
-  // (1.3 s of a 25 fps video; the other costs up to 40 % more for that frame): the VM's phases
-  // change which one wins within minutes.
+  // (1.3 s of a 25 fps video), or every 4 kRetry while it is more than 20 % slower (each try
+  // costs that much for one frame): the VM's phases change which one wins within minutes.
   constexpr int kFirst = 2, kRetry = 32;
   const SplitTiming& t = split_timing_[li];
   if (std::min(t.count[0], t.count[1]) < kFirst) return t.count[1] < t.count[0] ? BoxSplit::kPipeline : BoxSplit::kColumns;
-  const BoxSplit faster = t.estimate(0) <= t.estimate(1) ? BoxSplit::kColumns : BoxSplit::kPipeline;
-  if (t.since_other + 1 < kRetry) return faster;
+  const double columns = t.estimate(0), pipeline = t.estimate(1);
+  const BoxSplit faster = columns <= pipeline ? BoxSplit::kColumns : BoxSplit::kPipeline;
+  const bool far_apart = std::max(columns, pipeline) > 1.2 * std::min(columns, pipeline);
+  if (t.since_other + 1 < (far_apart ? 4 * kRetry : kRetry)) return faster;
   return faster == BoxSplit::kColumns ? BoxSplit::kPipeline : BoxSplit::kColumns;
 }
 

@@ -77,7 +77,8 @@ class FarnebackFlow {
   // columns split into parts, one per thread; or a pipeline, one thread summing and solving
   // while the others make the next rows' matrices. On this VM either can be the faster one, by
   // 20-40 %, depending on the minutes (see iterate_opencv_pipeline), so by default (kAuto) each
-  // level times both and keeps the faster, trying the other again every 32 frames. The
+  // level times both and keeps the faster, trying the other again every 32 frames (128 while
+  // it is more than 20 % slower). The
   // flow's bits never depend on the choice; forcing one is for tests and benchmarks.
   enum class BoxSplit { kAuto, kColumns, kPipeline };
   void set_box_split(BoxSplit split) { box_split_ = split; }
