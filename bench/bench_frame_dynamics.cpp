@@ -76,7 +76,7 @@ struct FlowBench {
 };
 
 // Untimed calls before the timed ones, for a video's steady state: buffers are sized on the
-// first frame (steady state allocates nothing), and at several threads the first six frames
+// first frame (steady state allocates nothing), and at several threads the first four frames
 // time the box's two splits in turn before the faster is kept (FarnebackFlow::BoxSplit).
 constexpr int kWarmupCalls = 8;
 
