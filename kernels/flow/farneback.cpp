@@ -306,6 +306,13 @@ void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
   std::swap(v_, nv_);
 }
 
+void FarnebackFlow::grow_box_scratch(Scratch* s, int ring_rows, int w, int m) {
+  for (auto& r : s->ring) grow(&r, ring_rows * w);
+  for (int p = 0; p < 5; ++p) grow(&s->vsum[p], w);
+  grow(&s->box_scratch, static_cast<int>(box_rows_scratch(m)));
+  grow(&s->ptrs, 5 * std::max(m, 1));
+}
+
 template <class Ring, class FlowRow>
 void FarnebackFlow::box_batch(int j, int m, double scale, const Ring& ring, double* const vsum[5], int lo, int hi,
                               const BoxSpan& span, const FlowRow& flow_row, Scratch& s) const {
@@ -413,10 +420,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
       }
     }
     Scratch& s = scratch_[static_cast<size_t>(k)];
-    for (auto& r : s.ring) grow(&r, ring_rows * w);
-    for (int p = 0; p < 5; ++p) grow(&s.vsum[p], w);
-    grow(&s.box_scratch, static_cast<int>(box_rows_scratch(m)));
-    grow(&s.ptrs, 5 * std::max(m, 1));
+    grow_box_scratch(&s, ring_rows, w, m);
     const auto ring = [&](int p, int q) -> float* { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
     double* const vsum[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
     const auto flow_row = [&](int pl, int y) -> float* {
@@ -493,10 +497,7 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
   if (scratch_.empty()) scratch_.resize(1);
   Scratch& s = scratch_[0];
   const int ring_rows = 2 * m + 2 + 2 * kBoxSolveRows;
-  for (auto& r : s.ring) grow(&r, ring_rows * w);
-  for (int p = 0; p < 5; ++p) grow(&s.vsum[p], w);
-  grow(&s.box_scratch, static_cast<int>(box_rows_scratch(m)));
-  grow(&s.ptrs, 5 * std::max(m, 1));
+  grow_box_scratch(&s, ring_rows, w, m);
   const auto ring = [&](int p, int q) -> float* { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
   double* const vsum[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
   const auto make_rows = [&](int q0, int q1) {

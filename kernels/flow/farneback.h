@@ -198,6 +198,9 @@ class FarnebackFlow {
   void iterate_opencv_box(int m, int winsize);
   // The same with the threads in a pipeline over the rows (at least 2 threads).
   void iterate_opencv_pipeline(int m, int winsize);
+  // A box sweep's buffers in s: the ring of ring_rows matrix rows w wide, the vertical sums,
+  // box_rows_f64's scratch, the row pointers.
+  static void grow_box_scratch(Scratch* s, int ring_rows, int w, int m);
   // Batch j of either sweep, on columns [lo, hi) of the matrix rows in a ring (ring(p, q):
   // plane p of matrix row q): at j == 0 the vertical sums' start from rows 0 .. m - 1, then
   // box_rows_f64 of the batch's rows on `span`, row y's new flow into flow_row(0 or 1, y).
