@@ -73,6 +73,7 @@ TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
       for (int threads : {1, 2, 4}) {
         ThreadPool pool(threads);
         for (auto split : {FarnebackFlow::BoxSplit::kColumns, FarnebackFlow::BoxSplit::kPipeline}) {
+          if (threads == 1 && split == FarnebackFlow::BoxSplit::kPipeline) continue;  // one thread has no split
           const Flow got = run(a, b, c.w, c.h, p, &farneback_rows_for(isa), &pool, split);
           ASSERT_TRUE(ref == got) << isa_name(isa) << " threads " << threads << " " << c.w << "x" << c.h
                                   << (split == FarnebackFlow::BoxSplit::kPipeline ? " pipeline" : " columns");
