@@ -123,6 +123,9 @@ std::vector<Case> policy(int lanes) {
   cases.push_back({2, 6, n + 3, 3, 3, 5, 1, 1, 2, 1, 2, 1, 1});       // rectangular kernel
   cases.push_back({3, 6, n + 3, 4, 1, 1, 2, 0, 0, 0, 0, 1, 1});       // 1x1 stride 2 (not pointwise)
   cases.push_back({3, 5, n + 2, 4, 1, 1, 1, 1, 1, 1, 1, 1, 1});       // 1x1 padded (not pointwise)
+  // 1x1 to many output-channel blocks (as the models' 1x1s to 256 channels), over whole pixel
+  // blocks and a partial one, oc not a block multiple.
+  cases.push_back({7, 3, 3 * n + 2, 37, 1, 1, 1, 0, 0, 0, 0, 1, 1});
   return cases;
 }
 
