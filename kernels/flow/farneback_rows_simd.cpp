@@ -196,6 +196,10 @@ void update_matrices(const FlowMatricesRow& a) {
   bool aligned_rows = std::is_same<Arch, xsimd::avx512bw>::value && r1_stride % kL == 0 && a.x_begin % kL == 0 &&
                       (!local || a.local_x0 % kL == 0);
   for (int p = 0; p < 5; ++p) aligned_rows = aligned_rows && reinterpret_cast<uintptr_t>(r1[p] + (local ? a.local_x0 : 0)) % 64 == 0;
+  constexpr int kAhead = 8 * kL;
+  const float* r1_next[5] = {nullptr, nullptr, nullptr, nullptr, nullptr};  // R1's row y + 1
+  if (a.y + 1 < a.height)
+    for (int p = 0; p < 5; ++p) r1_next[p] = r1[p] + (static_cast<ptrdiff_t>(a.y) + 1) * r1_stride;
   int x = a.x_begin;
   for (; x + kL <= a.x_end; x += kL) {
     fv scale(row_scale);
@@ -289,6 +293,14 @@ void update_matrices(const FlowMatricesRow& a) {
         }
       }
     }
+    // R0's row and R1's next row 8 vectors ahead: with the flow, the ring and the other planes
+    // these are a dozen streams, more than the hardware prefetcher keeps up with (the 1-thread
+    // pair ~2-3 % faster, fastest of alternating rounds of the two builds, tools/scripts/ab_bench.sh).
+    if (x + kAhead < a.x_end)
+      for (int p = 0; p < 5; ++p) {
+        __builtin_prefetch(a.r0[p] + x + kAhead);
+        if (r1_next[p] != nullptr) __builtin_prefetch(r1_next[p] + x + kAhead);
+      }
     const fv q2 = ld(a.r0[2] + x), q3 = ld(a.r0[3] + x), q4 = ld(a.r0[4] + x);
     fv r2 = xsimd::select(inside, r[0], fzero);
     fv r3 = xsimd::select(inside, r[1], fzero);
