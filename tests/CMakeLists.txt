@@ -61,6 +61,8 @@ irtrack_test(test_framediff
 irtrack_test(test_flow
   flow/test_farneback_rows.cpp
   flow/test_farneback.cpp)
+# Its own binary: it replaces the global operator new to count allocations.
+irtrack_test(test_flow_allocations flow/test_farneback_allocations.cpp)
 if(IRTRACK_WITH_OPENCV)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc video videoio)
   irtrack_test(test_flow_opencv flow/test_farneback_opencv.cpp)

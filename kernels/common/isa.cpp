@@ -109,7 +109,12 @@ Isa active_isa() {
     v = g_override.load(std::memory_order_acquire);
   }
   if (v >= 0) return static_cast<Isa>(v);
-  return available_isas().back();
+  // The best available without building available_isas()'s vector: the per-frame kernels
+  // (flow, frame dynamics, score scan) look their table up on every call, which must not
+  // allocate (tests/flow/test_farneback_allocations.cpp).
+  for (Isa isa : {Isa::kNeon, Isa::kAvx512, Isa::kAvx2, Isa::kSse4})
+    if (isa_available(isa)) return isa;
+  return Isa::kScalar;
 }
 
 Status set_isa_override(Isa isa) {

@@ -89,26 +89,47 @@ int FarnebackFlow::column_parts(int w) const {
   return std::max(1, std::min(threads, w / kMinPart));
 }
 
-int FarnebackFlow::column_part_begin(int k, int parts, int w) const {
+int FarnebackFlow::max_split_shift(int w) { return w / 4 / 16 * 16; }
+
+int FarnebackFlow::column_part_begin(int k, int parts, int w, int shift) const {
   // Multiples of 16: the vector kernels' aligned loads and whole cache lines per part. Two
-  // parts split where the balance of the level's last iterations moved them (level_shift_),
-  // each keeping at least 64 columns.
+  // parts split where the balance of the level's last iterations moved them (the shift, at
+  // most max_split_shift(w) either way), each keeping at least 64 columns.
   if (k <= 0) return 0;
   if (k >= parts) return w;
   const int even = k * w / parts / 16 * 16;
   if (parts != 2) return even;
-  return std::min(std::max(even + level_shift_, 64), (w - 64) / 16 * 16);
+  const int limit = max_split_shift(w);
+  return std::min(std::max(even + std::max(-limit, std::min(limit, shift)), 64), (w - 64) / 16 * 16);
 }
 
-FarnebackFlow::PartColumns FarnebackFlow::part_columns(int k, int parts, int w, int m) const {
+FarnebackFlow::PartColumns FarnebackFlow::part_columns(int k, int parts, int w, int m, int shift) const {
   PartColumns c;
-  c.x0 = column_part_begin(k, parts, w);
-  c.x1 = column_part_begin(k + 1, parts, w);
+  c.x0 = column_part_begin(k, parts, w, shift);
+  c.x1 = column_part_begin(k + 1, parts, w, shift);
   box_slid_columns(w, m, c.x0, c.x1, &c.lo, &c.hi);
   // The contiguous taps of the vectors in [lo, hi) use columns lo - 1 .. hi.
   c.b0 = std::max(0, c.lo - 16);
   c.b1 = std::min(w, c.hi + 16);
   return c;
+}
+
+FarnebackFlow::PartColumns FarnebackFlow::widest_part_columns(int k, int parts, int w, int m) const {
+  // A part's widths only grow as its boundaries move apart: the widest are at the two ends of
+  // the shift's range (and, with no shift, at the even split).
+  PartColumns widest{0, 0, 0, 0, 0, 0};
+  for (int shift : {-max_split_shift(w), 0, max_split_shift(w)}) {
+    const PartColumns c = part_columns(k, parts, w, m, shift);
+    if (c.hi - c.lo > widest.hi - widest.lo) {
+      widest.lo = c.lo;
+      widest.hi = c.hi;
+    }
+    if (c.b1 - c.b0 > widest.b1 - widest.b0) {
+      widest.b0 = c.b0;
+      widest.b1 = c.b1;
+    }
+  }
+  return widest;
 }
 
 bool FarnebackFlow::use_blocks(int w, int m) const {
@@ -306,7 +327,19 @@ void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
   std::swap(v_, nv_);
 }
 
+void FarnebackFlow::grow_part_counters() {
+  // The column parts use one per part (parts <= threads), the pipeline threads + 1: allocated
+  // once for either, so a change of split never reallocates them.
+  const int n = (pool_ ? pool_->threads() : 1) + 1;
+  if (part_solved_size_ >= n) return;
+  part_solved_.reset(new std::atomic<int>[static_cast<size_t>(n)]);
+  part_solved_size_ = n;
+}
+
 void FarnebackFlow::grow_box_scratch(Scratch* s, int ring_rows, int w, int m) {
+  // Either sweep's ring fits (the pipeline's holds two batches), so a change of split never
+  // regrows it; ring_rows is the caller's and at most that.
+  ring_rows = std::max(ring_rows, 2 * m + 2 + 2 * kBoxSolveRows);
   for (auto& r : s->ring) grow(&r, ring_rows * w);
   for (int p = 0; p < 5; ++p) grow(&s->vsum[p], w);
   grow(&s->box_scratch, static_cast<int>(box_rows_scratch(m)));
@@ -370,10 +403,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
   if (static_cast<int>(scratch_.size()) < parts) scratch_.resize(static_cast<size_t>(parts));
   if (parts > 1) {
-    if (part_solved_size_ < parts) {
-      part_solved_.reset(new std::atomic<int>[static_cast<size_t>(parts)]);
-      part_solved_size_ = parts;
-    }
+    grow_part_counters();
     for (int k = 0; k < parts; ++k) part_solved_[k].store(0, std::memory_order_relaxed);
     box_run_.resize(static_cast<size_t>(batches) * 5 * kBoxSolveRows);
   }
@@ -384,8 +414,9 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     if (static_cast<int>(next_flow_b_.size()) < parts) next_flow_b_.resize(static_cast<size_t>(parts));
     for (int k = 0; k < parts; ++k) {  // before any part writes into a neighbour's
       const PartColumns c = part_columns(k, parts, w, m);
-      next_flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2);
-      if (!flow_in_blocks_) flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2);
+      const int widest = widest_part_columns(k, parts, w, m).hi - widest_part_columns(k, parts, w, m).lo;
+      next_flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2, widest);
+      if (!flow_in_blocks_) flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2, widest);
     }
   } else if (parts > 1) {
     nu_.resize(w, h);
@@ -405,7 +436,8 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
       for (int f = 0; f < 2; ++f) {
         ColumnBlock& blk = (*(f == 0 ? r0b_ : r1b_))[static_cast<size_t>(k)];
         if (blk.has(c.b0, c.b1, h)) continue;
-        blk.shape(c.b0, c.b1, h, 5);
+        const PartColumns widest = widest_part_columns(k, parts, w, m);
+        blk.shape(c.b0, c.b1, h, 5, widest.b1 - widest.b0);
         const Plane* planes = f == 0 ? r0_ : r1_;
         for (int p = 0; p < 5; ++p)
           for (int y = 0; y < h; ++y)
@@ -514,10 +546,7 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
     *q0 = lo + static_cast<int>(static_cast<int64_t>(n) * (t - 1) / (threads - 1));
     *q1 = lo + static_cast<int>(static_cast<int64_t>(n) * t / (threads - 1));
   };
-  if (part_solved_size_ < threads + 1) {
-    part_solved_.reset(new std::atomic<int>[static_cast<size_t>(threads + 1)]);
-    part_solved_size_ = threads + 1;
-  }
+  grow_part_counters();
   // [0]: batches solved; [t]: stages helper t has made its rows of.
   for (int t = 0; t <= threads; ++t) part_solved_[t].store(0, std::memory_order_relaxed);
   std::atomic<int>& solved = part_solved_[0];
@@ -797,7 +826,7 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
       const auto b0 = part_busy_[0].count(), b1 = part_busy_[1].count();
       if (b0 * 100 > b1 * 104) split_shift_[li] -= 16;
       else if (b1 * 100 > b0 * 104) split_shift_[li] += 16;
-      split_shift_[li] = std::max(-w / 4, std::min(w / 4, split_shift_[li]));
+      split_shift_[li] = std::max(-max_split_shift(w), std::min(max_split_shift(w), split_shift_[li]));
     }
     std::swap(u_, pu_);
     std::swap(v_, pv_);

@@ -65,9 +65,10 @@ class FarnebackFlow {
   void set_rows(const FarnebackRowTable* rows) { rows_ = rows; }
   void set_thread_pool(ThreadPool* pool) { pool_ = pool; }
   // At 2 threads the OpenCV-compatible box splits each level's columns in two, the boundary
-  // moving by 16 columns after each frame towards the part that took less time. This sets
-  // every level's offset from the even split (columns, a multiple of 16 towards zero; for
-  // tests — the flow's bits never depend on it).
+  // moving by 16 columns after each frame towards the part that took less time, at most a
+  // quarter of the level's width either way. This sets every level's offset from the even
+  // split (columns, a multiple of 16 towards zero, then limited to that range; for tests —
+  // the flow's bits never depend on it).
   void set_split_shift(int columns) {
     pending_shift_ = columns / 16 * 16;
     std::fill(split_shift_.begin(), split_shift_.end(), pending_shift_);
@@ -131,13 +132,16 @@ class FarnebackFlow {
     static constexpr size_t kPad = 64;
     AlignedVector<float> data;
     int x0 = 0, x1 = 0, h = 0, planes = 0, stride = 0;
-    void shape(int nx0, int nx1, int nh, int nplanes) {
+    // Columns [nx0, nx1); the storage is sized for `widest` columns (>= nx1 - nx0) so that
+    // later shapes up to that wide reuse it.
+    void shape(int nx0, int nx1, int nh, int nplanes, int widest) {
       x0 = nx0;
       x1 = nx1;
       h = nh;
       planes = nplanes;
       stride = (nx1 - nx0 + 15) / 16 * 16;
-      const size_t size = static_cast<size_t>(stride) * nh * nplanes + 2 * kPad;
+      const size_t widest_stride = static_cast<size_t>((std::max(widest, nx1 - nx0) + 15) / 16 * 16);
+      const size_t size = widest_stride * nh * nplanes + 2 * kPad;
       if (data.size() < size) data.resize(size);
     }
     bool has(int nx0, int nx1, int nh) const { return x0 == nx0 && x1 == nx1 && h == nh && planes > 0; }
@@ -155,7 +159,13 @@ class FarnebackFlow {
   struct PartColumns {
     int x0, x1, lo, hi, b0, b1;
   };
-  PartColumns part_columns(int k, int parts, int w, int m) const;
+  // Part k with its boundaries `shift` columns off the even split (see column_part_begin), or
+  // where this level's balance moved them (level_shift_).
+  PartColumns part_columns(int k, int parts, int w, int m, int shift) const;
+  PartColumns part_columns(int k, int parts, int w, int m) const { return part_columns(k, parts, w, m, level_shift_); }
+  // The widest [lo, hi) and [b0, b1) part k can have at any shift (x0, x1 unset): its blocks
+  // are allocated that wide once, so a moving boundary never reallocates them mid-stream.
+  PartColumns widest_part_columns(int k, int parts, int w, int m) const;
   // Whether a level w wide uses column blocks with window radius m: columns split over several
   // parts whose halos lie within their neighbours' own columns (one neighbour holds each
   // halo's flow).
@@ -171,7 +181,11 @@ class FarnebackFlow {
   // planes took 2-3x the CPU time they take at 1 thread (perf of the 2-thread pair; the
   // column halves' short runs, as BM_PlaneRead).
   int column_parts(int w) const;
-  int column_part_begin(int k, int parts, int w) const;
+  int column_part_begin(int k, int parts, int w, int shift) const;
+  int column_part_begin(int k, int parts, int w) const { return column_part_begin(k, parts, w, level_shift_); }
+  // The furthest two parts' boundary moves from the even split, either way: a quarter of the
+  // level, in whole vectors.
+  static int max_split_shift(int w);
   // Everything about one pyramid level that depends only on sizes and parameters, computed
   // once per input size (so a steady stream of frames allocates nothing).
   struct Level {
@@ -198,9 +212,11 @@ class FarnebackFlow {
   void iterate_opencv_box(int m, int winsize);
   // The same with the threads in a pipeline over the rows (at least 2 threads).
   void iterate_opencv_pipeline(int m, int winsize);
-  // A box sweep's buffers in s: the ring of ring_rows matrix rows w wide, the vertical sums,
-  // box_rows_f64's scratch, the row pointers.
+  // A box sweep's buffers in s: the ring of matrix rows w wide (room for either sweep's
+  // ring_rows), the vertical sums, box_rows_f64's scratch, the row pointers.
   static void grow_box_scratch(Scratch* s, int ring_rows, int w, int m);
+  // part_solved_ with room for either box split at the pool's thread count.
+  void grow_part_counters();
   // Batch j of either sweep, on columns [lo, hi) of the matrix rows in a ring (ring(p, q):
   // plane p of matrix row q): at j == 0 the vertical sums' start from rows 0 .. m - 1, then
   // box_rows_f64 of the batch's rows on `span`, row y's new flow into flow_row(0 or 1, y).
