@@ -39,21 +39,36 @@ struct PaddedPlane {
   bool fits() const { return h * w <= kPaddedFloats; }
 };
 
+// Whole vectors of a row's outputs from column 0: the last one overlapping the one before
+// (the same values again) or, on a row narrower than a vector, one partial vector.
+inline int64_t vector_column(int64_t ox0, int64_t ow) { return ow >= kW ? std::min(ox0, ow - kW) : 0; }
+
+// Separable: each padded row's maximum over its kw taps first (`rows`), then the kh rows'
+// maxima — 2.5x fewer taps for 5x5. The reference's fold (max_tap from -inf, row by row, tap
+// by tap) keeps the first NaN met, else the first of the largest values met; folding each row
+// from -inf and then the rows in order gives that same value (a -inf start never changes what
+// follows), so the bits are the reference's.
 void maxpool_padded(const Pool2dShape& s, const PaddedPlane& g, const float* xp, float* yp) {
   alignas(64) float buf[kPaddedFloats];
+  alignas(64) float rows[kPaddedFloats];  // rows[r * g.w + ox]: padded row r's maximum for output column ox
   std::fill(buf, buf + g.h * g.w, -std::numeric_limits<float>::infinity());
   for (int64_t iy = 0; iy < s.ih; ++iy) std::copy(xp + iy * s.iw, xp + (iy + 1) * s.iw, buf + (iy + s.pad_top) * g.w + s.pad_left);
+  const int64_t used_rows = (s.oh - 1) * s.stride_h + (s.kh - 1) * s.dil_h + 1;
+  for (int64_t r = 0; r < used_rows; ++r)
+    for (int64_t ox0 = 0; ox0 < s.ow; ox0 += kW) {
+      const int64_t ox = vector_column(ox0, s.ow);
+      const float* row = buf + r * g.w + ox;
+      F m(-std::numeric_limits<float>::infinity());
+      for (int64_t kx = 0; kx < s.kw; ++kx) m = max_tap(m, F::load_unaligned(row + kx * s.dil_w));
+      m.store_unaligned(rows + r * g.w + ox);
+    }
   for (int64_t oy = 0; oy < s.oh; ++oy) {
     float* yr = yp + oy * s.ow;
-    // Whole vectors, the last one overlapping the one before (the same values again) or, on a
-    // plane narrower than a vector, partial.
     for (int64_t ox0 = 0; ox0 < s.ow; ox0 += kW) {
-      const int64_t ox = s.ow >= kW ? std::min(ox0, s.ow - kW) : 0;
+      const int64_t ox = vector_column(ox0, s.ow);
       F m(-std::numeric_limits<float>::infinity());
-      for (int64_t ky = 0; ky < s.kh; ++ky) {
-        const float* row = buf + (oy * s.stride_h + ky * s.dil_h) * g.w + ox;
-        for (int64_t kx = 0; kx < s.kw; ++kx) m = max_tap(m, F::load_unaligned(row + kx * s.dil_w));
-      }
+      for (int64_t ky = 0; ky < s.kh; ++ky)
+        m = max_tap(m, F::load_unaligned(rows + (oy * s.stride_h + ky * s.dil_h) * g.w + ox));
       if (s.ow >= kW) {
         m.store_unaligned(yr + ox);
       } else {
