@@ -194,6 +194,35 @@ inline xsimd::batch<float, A> gather_f32(const float* base, const xsimd::batch<i
   }
 }
 
+// base[i] and base[j] per lane. On AVX-512, where every index of both lies in [lo, hi] and
+// the window is at most 32 floats (resampling taps, mostly), from two masked loads of the
+// window and two permutes instead of two gathers — the same values; the loads read only
+// base[lo .. hi]. lo and hi are the caller's bounds (e.g. the first and last lane's taps of
+// non-decreasing indices); lanes outside them take the gathers.
+template <class A>
+inline void gather_pair_f32(const float* base, const xsimd::batch<int32_t, A>& i, const xsimd::batch<int32_t, A>& j,
+                            int lo, int hi, xsimd::batch<float, A>* a, xsimd::batch<float, A>* b) {
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
+    using I = xsimd::batch<int32_t, A>;
+    const I vlo(lo), vhi(hi);
+    if (hi - lo <= 31 && xsimd::all(i >= vlo && i <= vhi && j >= vlo && j <= vhi)) {
+      const unsigned count = static_cast<unsigned>(hi + 1 - lo);  // 1 .. 32 floats
+      const __mmask16 first = static_cast<__mmask16>(count >= 16 ? 0xFFFFu : (1u << count) - 1u);
+      const __mmask16 second = static_cast<__mmask16>(count > 16 ? (1u << (count - 16)) - 1u : 0u);
+      const __m512 w0 = _mm512_maskz_loadu_ps(first, base + lo), w1 = _mm512_maskz_loadu_ps(second, base + lo + 16);
+      *a = _mm512_permutex2var_ps(w0, _mm512_sub_epi32(i, vlo), w1);
+      *b = _mm512_permutex2var_ps(w0, _mm512_sub_epi32(j, vlo), w1);
+      return;
+    }
+  }
+#endif
+  (void)lo;
+  (void)hi;
+  *a = gather_f32<A>(base, i);
+  *b = gather_f32<A>(base, j);
+}
+
 // std::fmax per lane, as the softmax references take the maximum: a NaN operand yields the
 // other one.
 template <class A>

@@ -544,44 +544,16 @@ void box_rows_f64(double* const vsum[5], const float* const* add, const float* c
   fs::box_rows_f64(vsum, ra, rs, left, m, scale, u + first, v + first, n, rest, scratch);
 }
 
-// src[i] and src[i + 1] per lane. On AVX-512, where the vector's taps lie in a window of 32
-// floats (the flow's upsampling by 2 and the pyramid's halving, most of the samples), from two
-// masked loads of the window and two permutes instead of two gathers (which read the same
-// values). The loads read only the window [lo, hi + 1], inside the taps' span of src.
-template <class A>
-inline void adjacent_taps(const float* src, const xsimd::batch<int32_t, A>& i, int lo, int hi,
-                          xsimd::batch<float, A>* a, xsimd::batch<float, A>* b) {
-#if IRTRACK_X86_INTRINSICS
-  if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
-    const auto inside = (i >= xsimd::batch<int32_t, A>(lo)) && (i <= xsimd::batch<int32_t, A>(hi));
-    if (hi - lo <= 30 && xsimd::all(inside)) {
-      const unsigned count = static_cast<unsigned>(hi + 2 - lo);  // 2 .. 32 floats
-      const __mmask16 first = static_cast<__mmask16>(count >= 16 ? 0xFFFFu : (1u << count) - 1u);
-      const __mmask16 second = static_cast<__mmask16>(count > 16 ? (1u << (count - 16)) - 1u : 0u);
-      const __m512 w0 = _mm512_maskz_loadu_ps(first, src + lo), w1 = _mm512_maskz_loadu_ps(second, src + lo + 16);
-      const __m512i rel = _mm512_sub_epi32(i, _mm512_set1_epi32(lo));
-      *a = _mm512_permutex2var_ps(w0, rel, w1);
-      *b = _mm512_permutex2var_ps(w0, _mm512_add_epi32(rel, _mm512_set1_epi32(1)), w1);
-      return;
-    }
-  }
-#endif
-  (void)lo;
-  (void)hi;
-  *a = simd::gather_f32<A>(src, i);
-  *b = simd::gather_f32<A>(src + 1, i);
-}
-
 void resample_row(const float* src, const int32_t* index, const float* frac, float* out, int n) {
   const fv one(1.0f), zero(0.0f);
   int x = 0;
   for (; x + kL <= n; x += kL) {
     const iv i = iv::load_unaligned(index + x);
     const fv f = ld(frac + x);
-    // The taps are non-decreasing (linear_taps), so the first and last lanes bound the window;
-    // adjacent_taps checks every lane against them all the same.
+    // The taps are non-decreasing (linear_taps): the first and last lanes bound the window
+    // (gather_pair_f32 checks every lane against it all the same).
     fv a, b;
-    adjacent_taps<Arch>(src, i, index[x], index[x + kL - 1], &a, &b);
+    simd::gather_pair_f32<Arch>(src, i, i + iv(1), index[x], index[x + kL - 1] + 1, &a, &b);
     // The f == 0 lanes keep src[i] itself (a * 1 + b * 0 would turn -0 into +0).
     xsimd::select(f == zero, a, a * (one - f) + b * f).store_unaligned(out + x);
   }

@@ -22,9 +22,11 @@ void horizontal(const ResizeAxisTaps& tw, const float* r, float* h, int64_t ow) 
   if constexpr (std::is_base_of<xsimd::avx2, Arch>::value || std::is_same<Arch, xsimd::avx512bw>::value)
     for (; ox + kW <= ow; ox += kW) {
       const I i0 = I::load_unaligned(tw.i0.data() + ox), i1 = I::load_unaligned(tw.i1.data() + ox);
-      (F::load_unaligned(tw.w0.data() + ox) * simd::gather_f32<Arch>(r, i0) +
-       F::load_unaligned(tw.w1.data() + ox) * simd::gather_f32<Arch>(r, i1))
-          .store_unaligned(h + ox);
+      // Taps non-decreasing along the row (resize_axis_taps), so the vector's first i0 and
+      // last i1 bound its window (upsampling by 2, 4, 8: 9 to 17 floats).
+      F v0, v1;
+      simd::gather_pair_f32<Arch>(r, i0, i1, tw.i0[static_cast<size_t>(ox)], tw.i1[static_cast<size_t>(ox + kW - 1)], &v0, &v1);
+      (F::load_unaligned(tw.w0.data() + ox) * v0 + F::load_unaligned(tw.w1.data() + ox) * v1).store_unaligned(h + ox);
     }
   for (; ox < ow; ++ox) {
     const size_t k = static_cast<size_t>(ox);
