@@ -262,6 +262,33 @@ void BM_Winograd(benchmark::State& state, const LayerShape& l, int m) {
 
 std::vector<LayerShape> g_layers;
 
+// The packed GEMM's micro-kernel on its own: the 1x1 kernel (K = 256 input channels in
+// order, 256 output channels in register blocks of mr, pixel blocks of up to 3 vectors) with
+// no activation, on planes small enough that inputs, weights and outputs stay in L2 (48 and
+// 192 pixels: one and four pixel blocks), so its GFLOP/s are the register-blocked loop's,
+// not the memory's. Issue 5 asks for >= 80 % of the measured peak here.
+std::vector<LayerShape> gemm_shapes() {
+  std::vector<LayerShape> out;
+  for (int64_t pixels : {48, 192}) {
+    LayerShape l;
+    l.s.n = 1;
+    l.s.ic = 256;
+    l.s.oc = 256;
+    l.s.ih = l.s.oh = 1;
+    l.s.iw = l.s.ow = pixels;
+    l.s.kh = l.s.kw = 1;
+    l.s.stride_h = l.s.stride_w = 1;
+    l.s.dil_h = l.s.dil_w = 1;
+    l.s.pad_top = l.s.pad_left = 0;
+    l.s.groups = 1;
+    l.path = "pointwise";
+    l.name = "k256_m256_n" + std::to_string(pixels);
+    out.push_back(l);
+  }
+  return out;
+}
+std::vector<LayerShape> g_gemm;
+
 std::string bench_name(const LayerShape& l, const char* variant) { return "layer/" + l.name + "/" + variant; }
 
 void register_all() {
@@ -276,6 +303,10 @@ void register_all() {
 #ifdef IRTRACK_HAVE_ISA_NEON
   benchmark::RegisterBenchmark("fma_peak/neon", [](benchmark::State& s) { BM_FmaPeak(s, fma_peak_run_neon); });
 #endif
+  g_gemm = gemm_shapes();
+  for (const LayerShape& l : g_gemm)
+    benchmark::RegisterBenchmark(("gemm/" + l.name + "/fast").c_str(), [&l](benchmark::State& s) { BM_Conv(s, l, true); })
+        ->Unit(benchmark::kMicrosecond);
   const char* ref_env = std::getenv("IRTRACK_BENCH_REFERENCE");
   const bool with_reference = ref_env && std::string(ref_env) == "1";
   for (const LayerShape& l : g_layers) {
