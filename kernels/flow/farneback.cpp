@@ -414,9 +414,9 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     if (static_cast<int>(next_flow_b_.size()) < parts) next_flow_b_.resize(static_cast<size_t>(parts));
     for (int k = 0; k < parts; ++k) {  // before any part writes into a neighbour's
       const PartColumns c = part_columns(k, parts, w, m);
-      const int widest = widest_part_columns(k, parts, w, m).hi - widest_part_columns(k, parts, w, m).lo;
-      next_flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2, widest);
-      if (!flow_in_blocks_) flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2, widest);
+      const PartColumns widest = widest_part_columns(k, parts, w, m);
+      next_flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2, widest.hi - widest.lo);
+      if (!flow_in_blocks_) flow_b_[static_cast<size_t>(k)].shape(c.lo, c.hi, h, 2, widest.hi - widest.lo);
     }
   } else if (parts > 1) {
     nu_.resize(w, h);

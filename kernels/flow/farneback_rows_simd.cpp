@@ -295,7 +295,8 @@ void update_matrices(const FlowMatricesRow& a) {
     }
     // R0's row and R1's next row 8 vectors ahead: with the flow, the ring and the other planes
     // these are a dozen streams, more than the hardware prefetcher keeps up with (the 1-thread
-    // pair ~2-3 % faster, fastest of alternating rounds of the two builds, tools/scripts/ab_bench.sh).
+    // pair ~2-3 % faster over alternating rounds of the two builds, tools/scripts/ab_bench.sh;
+    // 16 vectors ahead, or the flow rows too, measured no better).
     if (x + kAhead < a.x_end)
       for (int p = 0; p < 5; ++p) {
         __builtin_prefetch(a.r0[p] + x + kAhead);

@@ -56,7 +56,7 @@ std::vector<uint8_t> texture(int w, int h, double dx, double dy) {
 // (Plain tests, not TEST_P: GCC 12 misreads the replaced new/delete pair inside gtest's
 // parameter registry as mismatched.)
 void expect_stream_allocates_nothing(int threads, FarnebackFlow::BoxSplit split) {
-  const int w = 320, h = 96;  // three levels at least 64 columns wide: column parts on each
+  const int w = 320, h = 96;  // at 2 threads the two widest levels (320, 160) split into column parts
   std::vector<std::vector<uint8_t>> frames;
   for (int t = 0; t < 8; ++t) frames.push_back(texture(w, h, 0.7 * t, -0.4 * t));
   std::vector<float> u(static_cast<size_t>(w) * h), v(u.size());
