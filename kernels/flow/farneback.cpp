@@ -336,10 +336,10 @@ void FarnebackFlow::grow_part_counters() {
   part_solved_size_ = n;
 }
 
-void FarnebackFlow::grow_box_scratch(Scratch* s, int ring_rows, int w, int m) {
-  // Either sweep's ring fits (the pipeline's holds two batches), so a change of split never
-  // regrows it; ring_rows is the caller's and at most that.
-  ring_rows = std::max(ring_rows, 2 * m + 2 + 2 * kBoxSolveRows);
+void FarnebackFlow::grow_box_scratch(Scratch* s, int w, int m) {
+  // The larger sweep's ring (the pipeline's holds two batches, the column parts' one), so a
+  // change of split never regrows it.
+  const int ring_rows = 2 * m + 2 + 2 * kBoxSolveRows;
   for (auto& r : s->ring) grow(&r, ring_rows * w);
   for (int p = 0; p < 5; ++p) grow(&s->vsum[p], w);
   grow(&s->box_scratch, static_cast<int>(box_rows_scratch(m)));
@@ -452,7 +452,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
       }
     }
     Scratch& s = scratch_[static_cast<size_t>(k)];
-    grow_box_scratch(&s, ring_rows, w, m);
+    grow_box_scratch(&s, w, m);
     const auto ring = [&](int p, int q) -> float* { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
     double* const vsum[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
     const auto flow_row = [&](int pl, int y) -> float* {
@@ -529,7 +529,7 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
   if (scratch_.empty()) scratch_.resize(1);
   Scratch& s = scratch_[0];
   const int ring_rows = 2 * m + 2 + 2 * kBoxSolveRows;
-  grow_box_scratch(&s, ring_rows, w, m);
+  grow_box_scratch(&s, w, m);
   const auto ring = [&](int p, int q) -> float* { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
   double* const vsum[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
   const auto make_rows = [&](int q0, int q1) {

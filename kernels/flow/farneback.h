@@ -213,8 +213,8 @@ class FarnebackFlow {
   // The same with the threads in a pipeline over the rows (at least 2 threads).
   void iterate_opencv_pipeline(int m, int winsize);
   // A box sweep's buffers in s: the ring of matrix rows w wide (room for either sweep's
-  // ring_rows), the vertical sums, box_rows_f64's scratch, the row pointers.
-  static void grow_box_scratch(Scratch* s, int ring_rows, int w, int m);
+  // ring), the vertical sums, box_rows_f64's scratch, the row pointers.
+  static void grow_box_scratch(Scratch* s, int w, int m);
   // part_solved_ with room for either box split at the pool's thread count.
   void grow_part_counters();
   // Batch j of either sweep, on columns [lo, hi) of the matrix rows in a ring (ring(p, q):
