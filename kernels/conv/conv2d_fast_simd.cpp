@@ -310,7 +310,16 @@ void pointwise_range(const Conv2dFastArgs& a, const float* x_img, int64_t x_stri
       src = tail;
       stride = kBlock;
     }
+    // The input two blocks ahead into L2, a slice of its channels before each output-channel
+    // block: a block's ic rows of kBlock pixels, a plane apart, are more streams than the
+    // hardware prefetcher follows (256 -> 256 on 1 x 6144 planes 145-162 -> 166-169 GFLOP/s
+    // in three runs with a throwaway switch; one block ahead, or into L1, less).
+    const float* ahead = q + 3 * kBlock <= p_end ? x_img + q + 2 * kBlock : nullptr;
+    const int64_t ahead_channels = (s.ic + nb - 1) / nb;
     for (int64_t b = 0; b < nb; ++b) {
+      if (ahead)
+        for (int64_t c = b * ahead_channels; c < std::min(s.ic, (b + 1) * ahead_channels); ++c)
+          for (int64_t l = 0; l < kBlock; l += 16) __builtin_prefetch(ahead + c * x_stride + l, 0, 2);
       const int64_t oc0 = b * kMr, valid = std::min<int64_t>(kMr, s.oc - oc0);
       const float* w = a.w + b * s.ic * kMr;
       float* y = y_img + oc0 * y_stride + q;

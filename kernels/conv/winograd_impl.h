@@ -202,24 +202,49 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
       runs[nruns++] = TileRun{ty, tx, q - s0, len};
       q += len;
     }
+    // The input columns [lo, hi) of the run's row (entry 0 at column x0) that lie in the image.
+    const auto run_columns = [&](const TileRun& run, int64_t* x0, int64_t* cols, int64_t* lo, int64_t* hi) {
+      *x0 = run.tx * M - s.pad_left;
+      *cols = (run.n + 1) * M;  // the run's lanes read run.n + 1 entries of M columns
+      *lo = std::clamp<int64_t>(-*x0, 0, *cols);
+      *hi = std::clamp<int64_t>(s.iw - *x0, *lo, *cols);
+    };
+    // The cache lines channel c's runs will read, prefetched two channels ahead. A run's rows
+    // of one channel are short stretches (a few lines each) a plane apart: the split of a
+    // cache-cold channel took 2-3x as long as of a hot one (throwaway timers in this loop).
+    // Small but consistent over 12 alternating rounds of bench_kernels (min / median):
+    // 256 -> 64 at 128x160 -1 / -2 %, at 64x80 -3 / -6 %, 64 -> 64 at 128x160 +1 / -2 %,
+    // 16 -> 16 -2 / -1 %. (An earlier session had measured its prefetch of the rows two
+    // channels ahead up to 4 % slower.)
+    const auto prefetch_channel = [&](int64_t c) {
+      const float* xc = x_img + c * plane;
+      for (int ri = 0; ri < nruns; ++ri) {
+        int64_t x0, cols, lo, hi;
+        run_columns(runs[ri], &x0, &cols, &lo, &hi);
+        if (lo >= hi) continue;
+        for (int r = 0; r < A; ++r) {
+          const int64_t iy = runs[ri].ty * M + r - s.pad_top;
+          if (iy < 0 || iy >= s.ih) continue;
+          const uintptr_t first = reinterpret_cast<uintptr_t>(xc + iy * s.iw + x0 + lo) & ~uintptr_t{63};
+          const uintptr_t last = reinterpret_cast<uintptr_t>(xc + iy * s.iw + x0 + hi - 1);
+          for (uintptr_t line = first; line <= last; line += 64) __builtin_prefetch(reinterpret_cast<const void*>(line));
+        }
+      }
+    };
+    constexpr int64_t kPrefetchChannels = 2;
     // (1) Input transform of every channel: its patches split into phase rows, then
     // transformed. Channel c is split before channel c - 1 is transformed, into the other of
     // two phase buffers: the transform loads 16 entries from wherever a tile starts, so each
     // load overlaps two of the split's stores; loaded right after them, while they are still
     // in the store buffer, a load like that waits for them to reach the cache.
     const auto split_channel = [&](int64_t c, float* phase) {
+      if (c + kPrefetchChannels < s.ic) prefetch_channel(c + kPrefetchChannels);
       const float* xc = x_img + c * plane;
       for (int ri = 0; ri < nruns; ++ri) {
         const TileRun& run = runs[ri];
-        const int64_t count = run.n + 1;               // entries the run's lanes read
-        const int64_t x0 = run.tx * M - s.pad_left;     // input column of the run's entry 0
-        const int64_t cols = count * M;
-        // No software prefetch: a run's rows of one channel are one contiguous stretch, which
-        // the hardware prefetcher follows. Prefetching the rows two channels ahead cost more
-        // than it saved (without it, fastest of 5 alternating rounds: 64 -> 64 at 128x160
-        // 3.43 -> 3.30 ms, 256 -> 256 at 64x80 10.18 -> 9.95, 256 -> 64 at 128x160 13.43 -> 13.37).
-        // Columns of the run inside the row: [lo, hi).
-        const int64_t lo = std::clamp<int64_t>(-x0, 0, cols), hi = std::clamp<int64_t>(s.iw - x0, lo, cols);
+        const int64_t count = run.n + 1;  // entries the run's lanes read
+        int64_t x0, cols, lo, hi;         // input column of the run's entry 0; its columns in the row
+        run_columns(run, &x0, &cols, &lo, &hi);
         for (int r = 0; r < A; ++r) {
           const int64_t iy = run.ty * M + r - s.pad_top;
           float* ph = phase + r * M * kPhase;
@@ -259,6 +284,7 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
         for (int k = 0; k < P; ++k) Ops::store(vbuf + k * vstride + c * TB + v * W, out[k]);
       }
     };
+    for (int64_t c = 0; c < std::min(kPrefetchChannels, s.ic); ++c) prefetch_channel(c);
     for (int64_t c = 0; c < s.ic; ++c) {
       split_channel(c, phases[c & 1]);
       if (c > 0) transform_channel(c - 1, phases[(c - 1) & 1]);

@@ -164,6 +164,12 @@ TEST(Conv2dFast, ActivationsOfSpecialValuesMatchTheReference) {
                      87.3f, 88.3f, 88.72f, 88.73f, -87.3f, -87.31f, -88.72f, -88.73f, inf, -inf,
                      std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::max(),
                      -std::numeric_limits<float>::max()});
+  // NaNs among ordinary values too (x near 0), alone in their vectors: above, the NaN shares
+  // its vector with overflowing lanes, so a kernel that handled NaN lanes only alongside
+  // overflow would pass (tried: a branch on overflow or NaN skipped; this catches it).
+  const size_t near_zero = static_cast<size_t>(110.0f / 0.00917f);
+  x[near_zero] = std::numeric_limits<float>::quiet_NaN();
+  x[near_zero + 37] = -std::numeric_limits<float>::quiet_NaN();
   Conv2dShape s;
   s.n = 1; s.ic = 1; s.oc = 1; s.ih = s.oh = 1; s.iw = s.ow = static_cast<int64_t>(x.size());
   s.kh = s.kw = 1; s.stride_h = s.stride_w = 1; s.dil_h = s.dil_w = 1; s.pad_top = s.pad_left = 0; s.groups = 1;
