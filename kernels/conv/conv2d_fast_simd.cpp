@@ -220,6 +220,19 @@ void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end
         }
       }
     }
+    // The input rows the next output row will build its panel from, into L2 while this row
+    // computes: ic rows a plane apart, each a few lines, which the hardware prefetcher does
+    // not follow — the panel builds were 22 % of the stride-2 layers' time (perf), waiting on
+    // the loads.
+    if (oy + 1 < row_end)
+      for (int64_t u = 0; u < s.kh; ++u) {
+        const int64_t iy = (oy + 1) * s.stride_h - s.pad_top + u * s.dil_h;
+        if (iy < 0 || iy >= s.ih || (keep_rows && slot_row[iy % s.kh] == iy)) continue;
+        for (int64_t c = 0; c < s.ic; ++c) {
+          const float* row = x_img + (c * s.ih + iy) * s.iw;
+          for (int64_t x = 0; x < s.iw; x += 16) __builtin_prefetch(row + x, 0, 2);
+        }
+      }
     for (int64_t g = 0; g < s.groups; ++g) {
       if (!keep_rows) build_panel(s, x_img, g * icg, icg, oy, len, panel);
       for (int64_t b = 0; b < nb; ++b) {
