@@ -222,8 +222,9 @@ void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end
     }
     // The input rows the next output row will build its panel from, into L2 while this row
     // computes: ic rows a plane apart, each a few lines, which the hardware prefetcher does
-    // not follow — the panel builds were 22 % of the stride-2 layers' time (perf), waiting on
-    // the loads.
+    // not follow. perf over the models' three largest stride-2 layers: the panel builds,
+    // waiting on those loads, 24 % of the time without, 18 % with (64 -> 64 at 128x160:
+    // -6 % min / -7 % median over 10 alternating rounds of bench_kernels).
     if (oy + 1 < row_end)
       for (int64_t u = 0; u < s.kh; ++u) {
         const int64_t iy = (oy + 1) * s.stride_h - s.pad_top + u * s.dil_h;
@@ -326,7 +327,8 @@ void pointwise_range(const Conv2dFastArgs& a, const float* x_img, int64_t x_stri
     // The input two blocks ahead into L2, a slice of its channels before each output-channel
     // block: a block's ic rows of kBlock pixels, a plane apart, are more streams than the
     // hardware prefetcher follows (256 -> 256 on 1 x 6144 planes 145-162 -> 166-169 GFLOP/s
-    // in three runs with a throwaway switch; one block ahead, or into L1, less).
+    // in three runs with a throwaway switch, one block ahead or into L1 less; at 128x160
+    // -4 % min / -3 % median over 15 alternating rounds of bench_kernels).
     const float* ahead = q + 3 * kBlock <= p_end ? x_img + q + 2 * kBlock : nullptr;
     const int64_t ahead_channels = (s.ic + nb - 1) / nb;
     for (int64_t b = 0; b < nb; ++b) {
