@@ -165,8 +165,8 @@ TEST(Conv2dFast, ActivationsOfSpecialValuesMatchTheReference) {
                      std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::max(),
                      -std::numeric_limits<float>::max()});
   // NaNs among ordinary values too (x near 0), alone in their vectors: above, the NaN shares
-  // its vector with overflowing lanes, so a kernel that handled NaN lanes only alongside
-  // overflow would pass (tried: a branch on overflow or NaN skipped; this catches it).
+  // its vector with overflowing lanes, and an exp that looked for NaN lanes only in vectors
+  // with an overflowing one (tried in the eleventh session) passed; it fails here.
   const size_t near_zero = static_cast<size_t>(110.0f / 0.00917f);
   x[near_zero] = std::numeric_limits<float>::quiet_NaN();
   x[near_zero + 37] = -std::numeric_limits<float>::quiet_NaN();
