@@ -2,7 +2,8 @@
 # Times two builds of one benchmark binary against each other, alternating them round by
 # round: on the noisy development VM (its CPUs' speed changes within minutes) only builds
 # measured in the same minutes compare. Prints one line per binary per round: each selected
-# benchmark's real time.
+# benchmark's real time (Google Benchmark rows: BM_... and bench_kernels' layer/, gemm/ and
+# fma_peak/ rows).
 #
 #   tools/scripts/ab_bench.sh OLD_BINARY NEW_BINARY FILTER [ROUNDS] [CPU]
 #
@@ -24,7 +25,7 @@ for ((r = 1; r <= rounds; ++r)); do
   for bin in "$old" "$new"; do
     label=$([ "$bin" = "$old" ] && echo old || echo new)
     line=$("${pin[@]}" "$bin" --benchmark_filter="$filter" --benchmark_min_time=0.5 --benchmark_color=false 2>&1 |
-      sed 's/\x1b\[[0-9;]*m//g' | awk '/^BM_/ { printf "%s %s %s  ", $1, $2, $3 }')
+      sed 's/\x1b\[[0-9;]*m//g' | awk '/^(BM_|layer\/|gemm\/|fma_peak\/)/ { printf "%s %s %s  ", $1, $2, $3 }')
     [ -n "$line" ] || { echo "ab_bench: $bin ran no benchmark matching '$filter'" >&2; exit 1; }
     echo "round $r $label: $line"
   done
