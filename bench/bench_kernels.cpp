@@ -4,8 +4,10 @@
 // into bench/layer_shapes.csv (bench/dump_layer_shapes.sh; IRTRACK_LAYER_SHAPES overrides the
 // path). Each shape runs the kernel the engine picks for it (the CSV's kernel column), and 3x3
 // stride-1 shapes also the alternatives (direct, Winograd F2 and F4), with GFLOP/s and peak%,
-// the share of the FMA peak measured in this process. At the end, per model: the sum of its
-// layers' times (one thread) and their FLOP-weighted share of the peak.
+// the share of the FMA peak measured in this process; each depthwise + 1x1 pair the engine runs
+// as one kernel (the CSV's fused_into column) also as that fused kernel (`fused/`). At the
+// end, per model: the sum of its layers' times (one thread, each layer on its own) and their
+// FLOP-weighted share of the peak.
 // IRTRACK_BENCH_REFERENCE=1 adds one timed run of the scalar reference per shape (slow).
 #include <benchmark/benchmark.h>
 
@@ -60,6 +62,13 @@ struct LayerShape {
   std::string name;                     // benchmark name stem
 };
 
+// A depthwise convolution and the 1x1 that reads it, which the engine runs as one kernel
+// (depthwise_pointwise_rows), as `irtrack layers` named the pair in its fused_into column.
+struct FusedPairShape {
+  LayerShape dw, pw;
+  std::string name;  // benchmark name stem
+};
+
 Activation parse_act(const std::string& a, bool* ok) {
   *ok = true;
   if (a == "silu") return Activation::kSilu;
@@ -68,8 +77,11 @@ Activation parse_act(const std::string& a, bool* ok) {
   return Activation::kNone;
 }
 
-// Reads the CSV `irtrack layers` writes; false (with a message naming the line) on a bad file.
-bool read_layer_shapes(const std::string& path, std::vector<LayerShape>* out, std::string* err) {
+// Reads the CSV `irtrack layers` writes (22 columns, or 23 with fused_into); the distinct
+// layer shapes into `out` and the distinct fused pairs into `pairs`; false (with a message
+// naming the line) on a bad file.
+bool read_layer_shapes(const std::string& path, std::vector<LayerShape>* out, std::vector<FusedPairShape>* pairs,
+                       std::string* err) {
   std::ifstream f(path);
   if (!f) {
     *err = path + ": cannot open (generate it with bash bench/dump_layer_shapes.sh)";
@@ -82,15 +94,23 @@ bool read_layer_shapes(const std::string& path, std::vector<LayerShape>* out, st
     return false;
   }
   std::map<std::string, size_t> index;
+  std::map<std::pair<std::string, std::string>, size_t> by_node;  // (model, node) -> out index
+  struct PairRow {
+    std::string model, dw, pw;
+    int line;
+  };
+  std::vector<PairRow> pair_rows;
   for (int no = 2; std::getline(f, line); ++no) {
     if (line.empty()) continue;
     std::vector<std::string> c;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
-    if (c.size() != 22) {
-      *err = path + ":" + std::to_string(no) + ": expected 22 columns, found " + std::to_string(c.size());
+    if (!line.empty() && line.back() == ',') c.emplace_back();  // an empty last column
+    if (c.size() != 22 && c.size() != 23) {
+      *err = path + ":" + std::to_string(no) + ": expected 22 or 23 columns, found " + std::to_string(c.size());
       return false;
     }
+    if (c.size() == 23 && !c[22].empty()) pair_rows.push_back({c[0], c[1], c[22], no});
     int64_t v[16];
     for (int i = 0; i < 16; ++i) {
       char* end = nullptr;
@@ -126,6 +146,29 @@ bool read_layer_shapes(const std::string& path, std::vector<LayerShape>* out, st
       out->push_back(l);
     }
     ++(*out)[it->second].per_model[c[0]];
+    by_node[{c[0], c[1]}] = it->second;
+  }
+  std::map<std::string, size_t> pair_index;
+  for (const PairRow& r : pair_rows) {
+    const auto dw = by_node.find({r.model, r.dw}), pw = by_node.find({r.model, r.pw});
+    if (pw == by_node.end()) {
+      *err = path + ":" + std::to_string(r.line) + ": fused_into names '" + r.pw + "', no layer of model " + r.model;
+      return false;
+    }
+    const LayerShape &d = (*out)[dw->second], &q = (*out)[pw->second];
+    if (!conv2d_is_depthwise(d.s) || !conv2d_is_pointwise(q.s) || q.s.ic != d.s.oc || q.s.ih != d.s.oh ||
+        q.s.iw != d.s.ow || q.s.n != d.s.n) {
+      *err = path + ":" + std::to_string(r.line) + ": fused_into pairs layers that are not a depthwise and its 1x1";
+      return false;
+    }
+    const std::string name = d.name + "+1x1-" + std::to_string(q.s.oc) + "_" + (q.act == Activation::kSilu ? "silu" : q.act == Activation::kSigmoid ? "sigmoid" : "none");
+    auto it = pair_index.find(name);
+    if (it == pair_index.end()) {
+      it = pair_index.emplace(name, pairs->size()).first;
+      pairs->push_back(FusedPairShape{d, q, name});
+      pairs->back().dw.per_model.clear();
+    }
+    ++(*pairs)[it->second].dw.per_model[r.model];
   }
   return true;
 }
@@ -159,8 +202,8 @@ double g_peak_gflops = 0;
 
 // GFLOP/s (direct-convolution FLOPs, also for Winograd, which does fewer) and peak%, the
 // share of the measured FMA peak, from the loop's own clock (`seconds` over all iterations).
-void set_rate_counters(benchmark::State& state, const Conv2dShape& s, double seconds) {
-  const double gflop = static_cast<double>(conv2d_flops(s)) * 1e-9;
+void set_rate_counters(benchmark::State& state, int64_t flops, double seconds) {
+  const double gflop = static_cast<double>(flops) * 1e-9;
   state.counters["GFLOP/s"] = benchmark::Counter(gflop, benchmark::Counter::kIsIterationInvariantRate);
   if (g_peak_gflops > 0 && seconds > 0)
     state.counters["peak%"] = 100.0 * gflop * static_cast<double>(state.iterations()) / seconds / g_peak_gflops;
@@ -227,8 +270,42 @@ void BM_Conv(benchmark::State& state, const LayerShape& l, bool fast) {
     benchmark::DoNotOptimize(d.y.data());
     clock.stop();
   }
-  set_rate_counters(state, s, clock.seconds());
+  set_rate_counters(state, conv2d_flops(s), clock.seconds());
   state.SetLabel(std::string(fast ? t->isa : "reference"));
+}
+
+// A depthwise + 1x1 pair as the engine runs it (one kernel, the depthwise rows of every
+// channel into a row buffer, then the 1x1 over the buffer); GFLOP/s over both layers' FLOPs.
+void BM_FusedPair(benchmark::State& state, const FusedPairShape& f) {
+  const Conv2dFastTable* t = conv2d_fast_table(active_isa());
+  if (!t || !conv2d_fast_supported(f.dw.s) || !conv2d_fast_supported(f.pw.s)) {
+    state.SkipWithError("no fast convolution for this ISA or shape");
+    return;
+  }
+  ConvData d(f.dw.s), p(f.pw.s);
+  const std::vector<float> packed = conv2d_pack_weights(f.pw.s, p.w.data(), t->mr);
+  std::vector<float> scratch(static_cast<size_t>(conv2d_fused_scratch_floats(f.dw.s, f.pw.s, t->lanes)));
+  Conv2dFastArgs da, pa;
+  da.s = f.dw.s;
+  da.x = d.x.data();
+  da.w = d.w.data();
+  da.bias = d.b.data();
+  da.act = f.dw.act;
+  da.panel_len = conv2d_fast_panel_len(f.dw.s, t->lanes);
+  pa.s = f.pw.s;
+  pa.w = packed.data();
+  pa.bias = p.b.data();
+  pa.act = f.pw.act;
+  pa.y = p.y.data();
+  LoopClock clock;
+  for (auto _ : state) {
+    clock.start();
+    for (int64_t n = 0; n < f.dw.s.n; ++n) t->depthwise_pointwise_rows(da, pa, n, 0, f.dw.s.oh, scratch.data());
+    benchmark::DoNotOptimize(p.y.data());
+    clock.stop();
+  }
+  set_rate_counters(state, conv2d_flops(f.dw.s) + conv2d_flops(f.pw.s), clock.seconds());
+  state.SetLabel(t->isa);
 }
 
 // Winograd F(m x m, 3 x 3); its GFLOP/s count the direct convolution's FLOPs.
@@ -256,7 +333,7 @@ void BM_Winograd(benchmark::State& state, const LayerShape& l, int m) {
     benchmark::DoNotOptimize(d.y.data());
     clock.stop();
   }
-  set_rate_counters(state, s, clock.seconds());
+  set_rate_counters(state, conv2d_flops(s), clock.seconds());
   state.SetLabel(t->isa);
 }
 
@@ -288,6 +365,7 @@ std::vector<LayerShape> gemm_shapes() {
   return out;
 }
 std::vector<LayerShape> g_gemm;
+std::vector<FusedPairShape> g_pairs;
 
 std::string bench_name(const LayerShape& l, const char* variant) { return "layer/" + l.name + "/" + variant; }
 
@@ -329,6 +407,9 @@ void register_all() {
     }
     if (with_reference) add("reference", [](benchmark::State& s, const LayerShape& x) { BM_Conv(s, x, false); })->Iterations(1);
   }
+  for (const FusedPairShape& f : g_pairs)
+    benchmark::RegisterBenchmark(("fused/" + f.name + "/fast").c_str(), [&f](benchmark::State& s) { BM_FusedPair(s, f); })
+        ->Unit(benchmark::kMicrosecond);
 }
 
 // Per model: its layers' times summed (each shape's "fast" median or single run x its count).
@@ -365,7 +446,7 @@ int main(int argc, char** argv) {
   const char* env = std::getenv("IRTRACK_LAYER_SHAPES");
   const std::string path = env && *env ? env : IRTRACK_LAYER_SHAPES_CSV;
   std::string err;
-  if (!irtrack::read_layer_shapes(path, &irtrack::g_layers, &err)) {
+  if (!irtrack::read_layer_shapes(path, &irtrack::g_layers, &irtrack::g_pairs, &err)) {
     std::fprintf(stderr, "bench_kernels: %s\n", err.c_str());
     return 1;
   }

@@ -94,12 +94,21 @@ if "$IRTRACK" convert --help >/dev/null 2>&1; then
   expect 1 "unknown ISA 'mmx'" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --isa mmx
   expect 0 "isa scalar" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --kernels fast --isa scalar
   # layers: the one Conv (3->2, 3x3 on 8x8, SiLU fused, bias) as CSV; 6912 FLOPs = 0.007 MFLOP.
-  expect 0 "m,/conv/Conv,1,3,8,8,2,8,8,3,3,1,1,1,1,1,1,1,silu,1,0.007,reference" -- "$IRTRACK" layers "$tmp/m.irm" --kernels reference
+  # The last column, fused_into, empty: no depthwise + 1x1 pair.
+  expect 0 "m,/conv/Conv,1,3,8,8,2,8,8,3,3,1,1,1,1,1,1,1,silu,1,0.007,reference," -- "$IRTRACK" layers "$tmp/m.irm" --kernels reference
   expect 1 "bad magic" -- "$IRTRACK" layers "$tmp/good.json"
   expect 2 "--kernels must be reference or fast" -- "$IRTRACK" layers "$tmp/m.irm" --kernels simd
   expect 2 "usage: irtrack layers" -- "$IRTRACK" layers
   # detect: a real detector (the P3-5 golden fixture, 160x128 input) on a 60x48 frame.
   "$IRTRACK" convert "$fixtures/../models/yolo11t-p345-v11/model.onnx" -o "$tmp/det.irm" > /dev/null
+  # layers on it: the v11 head's depthwise runs fused with its 1x1 under the fast kernels only.
+  expect 0 "silu,1,0.092,depthwise,/model.23/cv3.0/cv3.0.0/cv3.0.0.1/conv/Conv" -- "$IRTRACK" layers "$tmp/det.irm"
+  if "$IRTRACK" layers "$tmp/det.irm" --kernels reference | grep -q ',reference,.'; then
+    echo "FAIL: layers --kernels reference names a fused 1x1"
+    fail=$((fail + 1))
+  else
+    pass=$((pass + 1))
+  fi
   npy "$tmp/frame.npy" '|u1' '(48, 60, 3)' 8640
   expect 0 "(frame 60x48, model input 160x128)" -- "$IRTRACK" detect "$tmp/det.irm" --image "$tmp/frame.npy" --threads 2
   expect 0 "decode+NMS" -- "$IRTRACK" detect "$tmp/det.irm" --image "$tmp/frame.npy" --conf 0.5 --max-det 2 --repeat 1

@@ -1,11 +1,14 @@
-// `irtrack layers`: the convolution layers of a model file as CSV — shape, activation, MFLOPs
-// and the kernel the chosen kernel set runs on this CPU. bench/dump_layer_shapes.sh collects
-// the bench models' layers into bench/layer_shapes.csv, which bench_kernels times.
+// `irtrack layers`: the convolution layers of a model file as CSV — shape, activation, MFLOPs,
+// the kernel the chosen kernel set runs on this CPU and, for a depthwise convolution the fast
+// kernels run fused with its 1x1 consumer, that 1x1's node. bench/dump_layer_shapes.sh
+// collects the bench models' layers into bench/layer_shapes.csv, which bench_kernels times.
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "engine/ops/conv_layers.h"
+#include "engine/runtime/conv_fusion.h"
 #include "engine/runtime/session.h"
 #include "kernels/common/isa.h"
 #include "tools/irtrack/args.h"
@@ -17,7 +20,9 @@ namespace {
 const char kUsage[] =
     "usage: irtrack layers MODEL.irm [--kernels fast|reference] [--no-winograd] [--isa NAME] [--name NAME]\n"
     "  one CSV row per Conv node: model name (--name, default the file's stem), node, shape,\n"
-    "  activation, bias, MFLOPs (multiply-add = 2) and the kernel path it runs\n";
+    "  activation, bias, MFLOPs (multiply-add = 2), the kernel path it runs and fused_into: for a\n"
+    "  depthwise convolution the fast kernels run as one kernel with the 1x1 that reads it, that\n"
+    "  1x1's node (else empty)\n";
 
 const char* act_name(Activation a) {
   switch (a) {
@@ -67,17 +72,25 @@ int cmd_layers(int argc, char** argv) {
   st = conv_layers(s.graph(), k, &layers);
   if (!st.ok()) return fail(st, 1);
   const std::string model = args.get("--name", stem_of(path));
-  std::printf("model,node,n,ic,ih,iw,oc,oh,ow,kh,kw,stride_h,stride_w,dil_h,dil_w,pad_top,pad_left,groups,act,bias,mflop,kernel\n");
+  std::map<std::string, std::string> fused_into;  // depthwise node -> the 1x1 node it runs with
+  if (k.set == KernelSet::kFast)
+    for (const FusedConvPair& p : find_depthwise_pointwise_pairs(s.graph(), k))
+      fused_into[s.graph().nodes[static_cast<size_t>(p.dw)].name] = s.graph().nodes[static_cast<size_t>(p.pw)].name;
+  std::printf(
+      "model,node,n,ic,ih,iw,oc,oh,ow,kh,kw,stride_h,stride_w,dil_h,dil_w,pad_top,pad_left,groups,act,bias,mflop,kernel,"
+      "fused_into\n");
   for (const ConvLayer& l : layers) {
     const Conv2dShape& c = l.s;
-    std::printf("%s,%s,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%s,%d,%.3f,%s\n",
+    const auto fused = fused_into.find(l.node);
+    std::printf("%s,%s,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%s,%d,%.3f,%s,%s\n",
                 model.c_str(), l.node.c_str(), static_cast<long long>(c.n), static_cast<long long>(c.ic),
                 static_cast<long long>(c.ih), static_cast<long long>(c.iw), static_cast<long long>(c.oc),
                 static_cast<long long>(c.oh), static_cast<long long>(c.ow), static_cast<long long>(c.kh),
                 static_cast<long long>(c.kw), static_cast<long long>(c.stride_h), static_cast<long long>(c.stride_w),
                 static_cast<long long>(c.dil_h), static_cast<long long>(c.dil_w), static_cast<long long>(c.pad_top),
                 static_cast<long long>(c.pad_left), static_cast<long long>(c.groups), act_name(l.act), l.bias ? 1 : 0,
-                static_cast<double>(conv2d_flops(c)) * 1e-6, conv_path_name(l.path));
+                static_cast<double>(conv2d_flops(c)) * 1e-6, conv_path_name(l.path),
+                fused == fused_into.end() ? "" : fused->second.c_str());
   }
   return 0;
 }
