@@ -18,6 +18,7 @@
 #include <fstream>
 #include <map>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -148,7 +149,7 @@ bool read_layer_shapes(const std::string& path, std::vector<LayerShape>* out, st
     ++(*out)[it->second].per_model[c[0]];
     by_node[{c[0], c[1]}] = it->second;
   }
-  std::map<std::string, size_t> pair_index;
+  std::set<std::string> pair_names;  // distinct pairs
   for (const PairRow& r : pair_rows) {
     const auto dw = by_node.find({r.model, r.dw}), pw = by_node.find({r.model, r.pw});
     if (pw == by_node.end()) {
@@ -161,14 +162,8 @@ bool read_layer_shapes(const std::string& path, std::vector<LayerShape>* out, st
       *err = path + ":" + std::to_string(r.line) + ": fused_into pairs layers that are not a depthwise and its 1x1";
       return false;
     }
-    const std::string name = d.name + "+1x1-" + std::to_string(q.s.oc) + "_" + (q.act == Activation::kSilu ? "silu" : q.act == Activation::kSigmoid ? "sigmoid" : "none");
-    auto it = pair_index.find(name);
-    if (it == pair_index.end()) {
-      it = pair_index.emplace(name, pairs->size()).first;
-      pairs->push_back(FusedPairShape{d, q, name});
-      pairs->back().dw.per_model.clear();
-    }
-    ++(*pairs)[it->second].dw.per_model[r.model];
+    const std::string name = d.name + "+" + q.name;
+    if (pair_names.insert(name).second) pairs->push_back(FusedPairShape{d, q, name});
   }
   return true;
 }
