@@ -6,6 +6,7 @@
 #include <cstring>
 #include <type_traits>
 
+#include "kernels/common/prefetch.h"
 #include "kernels/common/simd_convert.h"
 #include "kernels/common/simd_transpose.h"
 #include "kernels/conv/conv2d_fast.h"
@@ -231,7 +232,7 @@ void rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end
         if (iy < 0 || iy >= s.ih || (keep_rows && slot_row[iy % s.kh] == iy)) continue;
         for (int64_t c = 0; c < s.ic; ++c) {
           const float* row = x_img + (c * s.ih + iy) * s.iw;
-          for (int64_t x = 0; x < s.iw; x += 16) __builtin_prefetch(row + x, 0, 2);
+          prefetch_span<2>(row, row + s.iw);
         }
       }
     for (int64_t g = 0; g < s.groups; ++g) {
@@ -334,7 +335,7 @@ void pointwise_range(const Conv2dFastArgs& a, const float* x_img, int64_t x_stri
     for (int64_t b = 0; b < nb; ++b) {
       if (ahead)
         for (int64_t c = b * ahead_channels; c < std::min(s.ic, (b + 1) * ahead_channels); ++c)
-          for (int64_t l = 0; l < kBlock; l += 16) __builtin_prefetch(ahead + c * x_stride + l, 0, 2);
+          prefetch_span<2>(ahead + c * x_stride, ahead + c * x_stride + kBlock);
       const int64_t oc0 = b * kMr, valid = std::min<int64_t>(kMr, s.oc - oc0);
       const float* w = a.w + b * s.ic * kMr;
       float* y = y_img + oc0 * y_stride + q;
@@ -589,8 +590,10 @@ void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw
     const int64_t next_hi = std::min<int64_t>(s.ih, (r1 + rows - 1) * s.stride_h - s.pad_top + (s.kh - 1) * s.dil_h + 1);
     for (int64_t c = 0; c < s.oc; ++c) {
       if (r1 < row_end)
-        for (int64_t iy = next_lo; iy < next_hi; ++iy)
-          for (int64_t col = 0; col < s.iw; col += 16) __builtin_prefetch(x_img + (c * s.ih + iy) * s.iw + col);
+        for (int64_t iy = next_lo; iy < next_hi; ++iy) {
+          const float* row = x_img + (c * s.ih + iy) * s.iw;
+          prefetch_span(row, row + s.iw);
+        }
       if (direct) {
         for (int64_t oy = r0; oy < r1; ++oy)
           depthwise3x3_row(dw, c, oy, x_img + c * s.ih * s.iw, buf + c * block + (oy - r0) * s.ow);

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdint>
 
+#include "kernels/common/prefetch.h"
 #include "kernels/conv/winograd.h"
 
 namespace irtrack {
@@ -225,9 +226,7 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
         for (int r = 0; r < A; ++r) {
           const int64_t iy = runs[ri].ty * M + r - s.pad_top;
           if (iy < 0 || iy >= s.ih) continue;
-          const uintptr_t first = reinterpret_cast<uintptr_t>(xc + iy * s.iw + x0 + lo) & ~uintptr_t{63};
-          const uintptr_t last = reinterpret_cast<uintptr_t>(xc + iy * s.iw + x0 + hi - 1);
-          for (uintptr_t line = first; line <= last; line += 64) __builtin_prefetch(reinterpret_cast<const void*>(line));
+          prefetch_span(xc + iy * s.iw + x0 + lo, xc + iy * s.iw + x0 + hi);
         }
       }
     };
