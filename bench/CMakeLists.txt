@@ -28,6 +28,11 @@ target_compile_definitions(bench_kernels PRIVATE IRTRACK_LAYER_SHAPES_CSV="${PRO
 target_include_directories(bench_kernels PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(bench_kernels PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 
+add_executable(bench_farneback_rows bench_farneback_rows.cpp)
+target_link_libraries(bench_farneback_rows PRIVATE irtrack_kernels benchmark::benchmark)
+target_include_directories(bench_farneback_rows PRIVATE ${PROJECT_SOURCE_DIR})
+set_target_properties(bench_farneback_rows PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
 add_executable(bench_memory bench_memory.cpp)
 target_link_libraries(bench_memory PRIVATE benchmark::benchmark Threads::Threads)
 set_target_properties(bench_memory PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

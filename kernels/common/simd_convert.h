@@ -78,6 +78,45 @@ inline xsimd::batch<float, A> from_double_halves(const xsimd::batch<double, A>& 
   }
 }
 
+// The float architecture whose vectors have as many lanes as A's double vectors, where one
+// conversion instruction widens the one into the other (AVX-512: AVX2's 8 floats, 8 doubles).
+template <class A>
+struct HasNarrowFloat : std::false_type {};
+#if IRTRACK_X86_INTRINSICS
+template <>
+struct HasNarrowFloat<xsimd::avx512bw> : std::true_type {
+  using arch = xsimd::avx2;
+};
+#endif
+
+// One float vector of FA widened to a double vector of DA with as many lanes (exact), and back
+// (rounded to nearest): only for the pairs HasNarrowFloat names.
+template <class FA, class DA>
+inline xsimd::batch<double, DA> widen_to_double(const xsimd::batch<float, FA>& f) {
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<DA, xsimd::avx512bw>::value && std::is_same<FA, xsimd::avx2>::value) {
+    return _mm512_cvtps_pd(f);
+  } else
+#endif
+  {
+    static_assert(HasNarrowFloat<DA>::value, "widen_to_double: no narrow float vector for this architecture");
+    return xsimd::batch<double, DA>(0.0);
+  }
+}
+
+template <class FA, class DA>
+inline xsimd::batch<float, FA> narrow_to_float(const xsimd::batch<double, DA>& d) {
+#if IRTRACK_X86_INTRINSICS
+  if constexpr (std::is_same<DA, xsimd::avx512bw>::value && std::is_same<FA, xsimd::avx2>::value) {
+    return _mm512_cvtpd_ps(d);
+  } else
+#endif
+  {
+    static_assert(HasNarrowFloat<DA>::value, "narrow_to_float: no narrow float vector for this architecture");
+    return xsimd::batch<float, FA>(0.0f);
+  }
+}
+
 // Loads batch::size bytes (uint8) or uint16 values and widens them to float32 (exact).
 // xsimd 8.1's converting load goes lane by lane through scalar code.
 template <class A, class T>

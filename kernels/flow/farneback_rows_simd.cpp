@@ -62,12 +62,63 @@ void poly_vertical(const float* const* rows, const float* g, const float* xg, co
   fs::poly_vertical(rows, g, xg, xxg, pn, t0, t1, t2, x, n);
 }
 
-void poly_horizontal(const float* t0, const float* t1, const float* t2, const float* g, const float* xg,
-                     const float* xxg, int pn, const double ig[4], float* const out[5], int n) {
+// poly_horizontal's vector loop for one vector of doubles (kD pixels), the float work done on
+// kD-lane float vectors F and widened with one conversion each: on AVX-512 (F = AVX2's
+// 8 floats, D = 8 doubles) this saves the extract of every high half and the insert of every
+// result, where the 16-lane split needed them. b1 and b4 accumulate products of two floats
+// widened to double, which are exact (24 + 24 significant bits <= 53), so a fused
+// multiply-add rounds them once, as the reference's multiply then add does: the same bits.
+template <class FA, class DA>
+int poly_horizontal_narrow(const float* t0, const float* t1, const float* t2, const float* g, const float* xg,
+                           const float* xxg, int pn, const double ig[4], float* const out[5], int n) {
+  using F = xsimd::batch<float, FA>;
+  using D = xsimd::batch<double, DA>;
+  constexpr int kD = static_cast<int>(D::size);
+  static_assert(static_cast<int>(F::size) == kD, "one float lane per double lane");
+  const auto wide = [](const F& f) -> D { return simd::widen_to_double<FA, DA>(f); };
+  const F g0(g[0]);
+  const D ig11(ig[0]), ig03(ig[1]), ig33(ig[2]), ig55(ig[3]);
+  int x = 0;
+  for (; x + kD <= n; x += kD) {
+    D b1 = wide(F::load_unaligned(t0 + x) * g0), b3 = wide(F::load_unaligned(t1 + x) * g0);
+    D b5 = wide(F::load_unaligned(t2 + x) * g0);
+    D b2(0.0), b4(0.0), b6(0.0);
+    for (int k = 1; k <= pn; ++k) {
+      const F gk(g[k]), xgk(xg[k]);
+      const D gkd(static_cast<double>(g[k])), xxgkd(static_cast<double>(xxg[k]));
+      const F a0p = F::load_unaligned(t0 + x + k), a0m = F::load_unaligned(t0 + x - k);
+      const D tg = wide(a0p + a0m);
+      b1 = xsimd::fma(tg, gkd, b1);
+      b4 = xsimd::fma(tg, xxgkd, b4);
+      b2 = b2 + wide((a0p - a0m) * xgk);
+      const F a1p = F::load_unaligned(t1 + x + k), a1m = F::load_unaligned(t1 + x - k);
+      b3 = b3 + wide((a1p + a1m) * gk);
+      b6 = b6 + wide((a1p - a1m) * xgk);
+      b5 = b5 + wide((F::load_unaligned(t2 + x + k) + F::load_unaligned(t2 + x - k)) * gk);
+    }
+    simd::narrow_to_float<FA, DA>(b3 * ig11).store_unaligned(out[0] + x);
+    simd::narrow_to_float<FA, DA>(b2 * ig11).store_unaligned(out[1] + x);
+    simd::narrow_to_float<FA, DA>(b1 * ig03 + b5 * ig33).store_unaligned(out[2] + x);
+    simd::narrow_to_float<FA, DA>(b1 * ig03 + b4 * ig33).store_unaligned(out[3] + x);
+    simd::narrow_to_float<FA, DA>(b6 * ig55).store_unaligned(out[4] + x);
+  }
+  return x;
+}
+
+// A = Arch (a template so that only the narrow variant of an architecture that has one is made).
+template <class A>
+void poly_horizontal_for(const float* t0, const float* t1, const float* t2, const float* g, const float* xg,
+                         const float* xxg, int pn, const double ig[4], float* const out[5], int n) {
+  if constexpr (simd::HasNarrowFloat<A>::value) {
+    const int x = poly_horizontal_narrow<typename simd::HasNarrowFloat<A>::arch, A>(t0, t1, t2, g, xg, xxg, pn, ig, out, n);
+    fs::poly_horizontal(t0, t1, t2, g, xg, xxg, pn, ig, out, x, n);
+    return;
+  }
   using dv = xsimd::batch<double, Arch>;
   int x = 0;
   const fv g0(g[0]);
-  // Float work as in the reference, widened to two double halves before each accumulation.
+  // Float work as in the reference, widened to two double halves before each accumulation
+  // (b1 and b4 with a fused multiply-add: see poly_horizontal_narrow).
   auto split = [](const fv& f, dv* lo, dv* hi) { simd::to_double_halves<Arch>(f, lo, hi); };
   for (; x + kL <= n; x += kL) {
     dv b1l, b1h, b3l, b3h, b5l, b5h, lo, hi;
@@ -81,10 +132,10 @@ void poly_horizontal(const float* t0, const float* t1, const float* t2, const fl
       const fv a0p = ld(t0 + x + k), a0m = ld(t0 + x - k);
       dv tgl, tgh;
       split(a0p + a0m, &tgl, &tgh);
-      b1l = b1l + tgl * gkd;
-      b1h = b1h + tgh * gkd;
-      b4l = b4l + tgl * xxgkd;
-      b4h = b4h + tgh * xxgkd;
+      b1l = xsimd::fma(tgl, gkd, b1l);
+      b1h = xsimd::fma(tgh, gkd, b1h);
+      b4l = xsimd::fma(tgl, xxgkd, b4l);
+      b4h = xsimd::fma(tgh, xxgkd, b4h);
       split((a0p - a0m) * xgk, &lo, &hi);
       b2l = b2l + lo;
       b2h = b2h + hi;
@@ -107,6 +158,11 @@ void poly_horizontal(const float* t0, const float* t1, const float* t2, const fl
     simd::from_double_halves<Arch>(b6l * ig55, b6h * ig55).store_unaligned(out[4] + x);
   }
   fs::poly_horizontal(t0, t1, t2, g, xg, xxg, pn, ig, out, x, n);
+}
+
+void poly_horizontal(const float* t0, const float* t1, const float* t2, const float* g, const float* xg,
+                     const float* xxg, int pn, const double ig[4], float* const out[5], int n) {
+  poly_horizontal_for<Arch>(t0, t1, t2, g, xg, xxg, pn, ig, out, n);
 }
 
 // True when every lane of the integer offsets `o` lies in {c-1, c} or in {c, c+1}.
