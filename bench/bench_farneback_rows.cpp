@@ -109,7 +109,9 @@ void BM_SymVertical(benchmark::State& state, Isa isa) {
   set_counters(state, rows * kWidth * 4 * 2, rows * kWidth);
 }
 
-// R0, R1 and the flow of kRows rows; the matrix rows are written into 5 rows reused.
+// R0, R1 and the flow of kRows rows; the matrix rows of the interior rows 1 .. kRows - 2 (an
+// image's first and last rows take the slower paths, 2 rows of 512 at level 0 but 2 of 32
+// here) into 5 rows reused.
 void BM_UpdateMatrices(benchmark::State& state, Isa isa, float flow_range) {
   const FarnebackRowTable* t = table_or_skip(state, isa);
   if (t == nullptr) return;
@@ -132,7 +134,7 @@ void BM_UpdateMatrices(benchmark::State& state, Isa isa, float flow_range) {
   row.x_begin = 0;
   row.x_end = kWidth;
   for (auto _ : state)
-    for (int y = 0; y < kRows; ++y) {
+    for (int y = 1; y + 1 < kRows; ++y) {
       for (int p = 0; p < 5; ++p) row.r0[p] = r0[p].row(y);
       row.u = u.row(y);
       row.v = v.row(y);
@@ -141,7 +143,7 @@ void BM_UpdateMatrices(benchmark::State& state, Isa isa, float flow_range) {
       benchmark::DoNotOptimize(row.m[4]);
     }
   // R0 (5 planes), R1 (5 planes, each row counted once), the flow (2), the matrices (5).
-  set_counters(state, int64_t{kRows} * kWidth * 4 * 17, int64_t{kRows} * kWidth);
+  set_counters(state, int64_t{kRows - 2} * kWidth * 4 * 17, int64_t{kRows - 2} * kWidth);
 }
 
 // OpenCV's running float64 box sums and solve (winsize 9: m = 4), batches of kBoxSolveRows
