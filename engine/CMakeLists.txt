@@ -6,6 +6,7 @@ add_library(irtrack_engine STATIC
   eval/antiuav_score.cpp
   eval/ap50.cpp
   graph/graph.cpp
+  graph/node_graph.cpp
   graph/passes.cpp
   io/file_io.cpp
   model/model_file.cpp

@@ -52,6 +52,8 @@ irtrack_test(test_engine
   engine/test_resize_fast.cpp
   engine/test_binary_fast.cpp
   engine/test_asff_fusion.cpp
+  engine/test_node_graph.cpp
+  engine/test_activation_fast.cpp
   engine/test_dfl_fusion.cpp
   engine/test_winograd.cpp)
 irtrack_test(test_framediff
