@@ -18,6 +18,7 @@ add_library(irtrack_kernels STATIC
   tensor/strided_copy.cpp
   eltwise/binary_reference.cpp
   eltwise/binary_fast.cpp
+  eltwise/activation_fast.cpp
   eltwise/weighted_sum.cpp
   eltwise/activation_reference.cpp
   conv/conv2d_reference.cpp
@@ -42,6 +43,7 @@ irtrack_add_isa_variants(irtrack_kernels softmax/dfl_expectation_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels pool/maxpool_fast_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels resize/resize_fast_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels eltwise/binary_fast_simd.cpp)
+irtrack_add_isa_variants(irtrack_kernels eltwise/activation_fast_simd.cpp)
 irtrack_add_isa_variants(irtrack_kernels eltwise/weighted_sum_simd.cpp)
 target_include_directories(irtrack_kernels PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(irtrack_kernels PUBLIC ${IRTRACK_ISA_DEFINITIONS})

@@ -7,6 +7,7 @@
 
 #include "engine/ops/op_defs.h"
 #include "engine/ops/op_support.h"
+#include "kernels/eltwise/activation_fast.h"
 #include "kernels/eltwise/activation_reference.h"
 #include "kernels/eltwise/binary_fast.h"
 #include "kernels/eltwise/binary_reference.h"
@@ -148,15 +149,20 @@ Status infer_unary_float(const Graph& g, const Node& n, std::vector<TensorType>*
   return Status::Ok();
 }
 
+// fast: the SIMD table (bit-identical), or null for the reference.
 class ActivationKernel : public OpKernel {
  public:
-  explicit ActivationKernel(Activation a) : act_(a) {}
+  ActivationKernel(Activation a, const ActivationFastTable* fast) : act_(a), fast_(fast) {}
   Status run(const TensorRef* in, size_t, const TensorRef* out, size_t, ThreadPool* pool) override {
     const int64_t n = out[0].shape.count();
     const int64_t blocks = (n + 4095) / 4096;
     auto body = [&](size_t b, size_t e, int) {
       const int64_t lo = static_cast<int64_t>(b) * 4096, hi = std::min<int64_t>(static_cast<int64_t>(e) * 4096, n);
-      if (hi > lo) activation_reference(act_, in[0].as<const float>() + lo, out[0].as<float>() + lo, static_cast<size_t>(hi - lo));
+      if (hi <= lo) return;
+      const float* src = in[0].as<const float>() + lo;
+      float* dst = out[0].as<float>() + lo;
+      if (fast_) fast_->rows(act_, src, dst, static_cast<size_t>(hi - lo));
+      else activation_reference(act_, src, dst, static_cast<size_t>(hi - lo));
     };
     run_split(pool, blocks, n, body);
     return Status::Ok();
@@ -164,11 +170,12 @@ class ActivationKernel : public OpKernel {
 
  private:
   Activation act_;
+  const ActivationFastTable* fast_;
 };
 
 template <Activation kAct>
-Status create_activation(const Graph&, const Node&, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
-  out->reset(new ActivationKernel(kAct));
+Status create_activation(const Graph&, const Node&, const KernelOptions& k, std::unique_ptr<OpKernel>* out) {
+  out->reset(new ActivationKernel(kAct, k.set == KernelSet::kFast ? activation_fast_table(active_isa()) : nullptr));
   return Status::Ok();
 }
 
