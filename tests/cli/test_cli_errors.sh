@@ -84,6 +84,34 @@ if "$IRTRACK" convert --help >/dev/null 2>&1; then
   # input, the Conv+SiLU result and the output (the Mul by two)
   expect 0 "dumped 3 tensors" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --dump-all "$tmp/dump"
   [ -s "$tmp/dump/images.npy" ] && [ -s "$tmp/dump/output0.npy" ] || { echo "FAIL: --dump-all misses a tensor"; fail=$((fail + 1)); }
+  # compare two --dump-all folders, in the model's order: reference and fast kernels agree
+  # bit for bit; an input of ones differs first at the input; a file only one folder holds.
+  mkdir -p "$tmp/dumpf" "$tmp/dump1"
+  expect 0 "dumped 3 tensors" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x.npy" --kernels fast --dump-all "$tmp/dumpf"
+  expect 0 "3 tensors in both folders, 3 bit-identical; none differs by more than 0" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dumpf" --model "$tmp/m.irm"
+  expect 0 "images.npy [input]: 192 elements" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dumpf" --model "$tmp/m.irm"
+  { printf '\x93NUMPY\x01\x00\x76\x00'; printf '%-117s\n' "{'descr': '<f4', 'fortran_order': False, 'shape': (1, 3, 8, 8), }";
+    for _ in $(seq 192); do printf '\x00\x00\x80\x3f'; done; } > "$tmp/x1.npy"
+  expect 0 "dumped 3 tensors" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/x1.npy" --dump-all "$tmp/dump1"
+  expect 0 "0 bit-identical; first beyond 0: images.npy (input)" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dump1" --model "$tmp/m.irm"
+  expect 0 "first beyond 2: m.npy (Conv /conv/Conv)" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dump1" --model "$tmp/m.irm" --atol 2
+  expect 0 "first beyond 6: output0.npy (Mul /scale/Mul)" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dump1" --model "$tmp/m.irm" --atol 6
+  cp "$tmp/dump/images.npy" "$tmp/dumpf/extra.npy"
+  expect 0 "only in $tmp/dumpf (1): extra.npy" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dumpf" --model "$tmp/m.irm"
+  cp "$tmp/dump/images.npy" "$tmp/dump/extra.npy"
+  expect 0 "extra.npy [not in the model]: 192 elements" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dumpf" --model "$tmp/m.irm"
+  expect 0 "4 tensors in both folders, 4 bit-identical" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dumpf"
+  rm "$tmp/dump/extra.npy"
+  # The model's order puts its own tensors first; without --model the order is by name.
+  cp "$tmp/dump/images.npy" "$tmp/dump/a.npy"
+  cp "$tmp/dump1/images.npy" "$tmp/dump1/a.npy"
+  expect 0 "first beyond 0: images.npy (input)" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dump1" --model "$tmp/m.irm"
+  expect 0 "first beyond 0: a.npy" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dump1"
+  rm "$tmp/dump/a.npy" "$tmp/dump1/a.npy"
+  expect 2 "compare two .npy files or two folders, not a folder" -- "$IRTRACK" compare "$tmp/dump" "$tmp/x.npy"
+  expect 2 "--atol: '-1' is not a finite number >= 0" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dumpf" --atol -1
+  expect 2 "--model and --atol are for two folders" -- "$IRTRACK" compare "$tmp/x.npy" "$tmp/x.npy" --model "$tmp/m.irm"
+  expect 1 "bad magic" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dumpf" --model "$tmp/good.json"
   expect 1 "input 'images' has shape [1,3,8,8], given [1,3,4,16]" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/xs.npy"
   expect 1 "input 'images' is float32, given float64" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/xd.npy"
   expect 1 "bad magic" -- "$IRTRACK" infer "$tmp/m.irm" --input "$tmp/good.json"

@@ -14,6 +14,7 @@
 #include "tools/irtrack/args.h"
 #include "tools/irtrack/commands.h"
 #include "tools/irtrack/resident_memory.h"
+#include "tools/irtrack/tensor_files.h"
 
 namespace irtrack::cli {
 namespace {
@@ -42,19 +43,10 @@ bool dtype_of_npy(NpyDtype d, DType* out) {
   }
 }
 
-// A tensor name as a file name: path separators and odd characters become '_'.
-std::string file_name_of(const std::string& name) {
-  std::string s = name;
-  for (char& c : s)
-    if (!(isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) c = '_';
-  if (s.empty() || s[0] == '.') s = "_" + s;
-  return s;
-}
-
 Status write_tensor(const std::string& dir, const TensorInfo& t, const void* data) {
   NpyDtype nd;
   if (!npy_dtype_of(t.dtype, &nd)) return Status::Error(std::string("tensor '") + t.name + "': dtype " + dtype_name(t.dtype) + " has no .npy form here");
-  return write_npy(dir + "/" + file_name_of(t.name) + ".npy", nd, t.shape, data);
+  return write_npy(dir + "/" + tensor_file_name(t.name), nd, t.shape, data);
 }
 
 int fail(const Status& st) {
