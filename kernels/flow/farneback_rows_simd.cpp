@@ -215,15 +215,23 @@ inline fv taps_3x3(const float* ra, ptrdiff_t stride, const xsimd::batch_bool<fl
 // split across cache lines (9 % faster on real frames' flow in a throwaway harness). Same values.
 inline fv taps_3x3_aligned(const float* ra, ptrdiff_t stride, const xsimd::batch_bool<float, Arch>& sx,
                            const xsimd::batch_bool<float, Arch>& sy, const TapWeights& t) {
-  fv c[3][3];
-  for (int k = 0; k < 3; ++k) {
+  // pick_taps' selects on named values: with the 3x3 block in an array GCC kept it on the
+  // stack here and selected from the spills (3-6 % slower in bench_farneback_rows'
+  // update_matrices/small/avx512, alternating rounds on both CPUs). taps_3x3 keeps the array:
+  // the same rewrite there made SSE4.2 7 % slower and AVX2 no faster.
+  const auto row_taps = [&](int k, fv* left, fv* right) {
     const float* row = ra + 1 + k * stride;
     const fv before = fv::load_aligned(row - kL), here = fv::load_aligned(row), after = fv::load_aligned(row + kL);
-    c[k][0] = simd::join_lanes<kL - 1, Arch>(before, here);
-    c[k][1] = here;
-    c[k][2] = simd::join_lanes<1, Arch>(here, after);
-  }
-  return pick_taps(c, sx, sy, t);
+    *left = xsimd::select(sx, here, simd::join_lanes<kL - 1, Arch>(before, here));
+    *right = xsimd::select(sx, simd::join_lanes<1, Arch>(here, after), here);
+  };
+  fv l0, r0, l1, r1, l2, r2;
+  row_taps(0, &l0, &r0);
+  row_taps(1, &l1, &r1);
+  row_taps(2, &l2, &r2);
+  const fv v00 = xsimd::select(sy, l1, l0), v01 = xsimd::select(sy, r1, r0);
+  const fv v10 = xsimd::select(sy, l2, l1), v11 = xsimd::select(sy, r2, r1);
+  return t.a00 * v00 + t.a01 * v01 + t.a10 * v10 + t.a11 * v11;
 }
 
 void update_matrices(const FlowMatricesRow& a) {
