@@ -5,7 +5,8 @@
 //   IRTRACK_BENCH_MODELS=DIR overrides the folder; IRTRACK_BENCH_KERNELS=reference times the
 //   scalar reference kernels instead of the fast ones.
 // And the models' other kernels one node at a time on their real shapes (node/<model>/<op>/
-// <node>/<fast|reference>, 1 thread, GB/s of the node's non-constant inputs and outputs):
+// <node>/<fast|reference>, 1 thread, GB/s of the node's non-constant inputs and outputs, and
+// GFLOP/s where the op registry counts FLOPs):
 // every distinct MaxPool, Resize, Softmax, MatMul, Transpose and Sigmoid of the models (the
 // convolutions are bench_kernels' layer/...), each run alone as a graph of its own
 // (engine/graph/node_graph.h), so the engine picks its kernel as in the model. Not here: the
@@ -97,6 +98,8 @@ void BM_Node(benchmark::State& state, const Graph& node, KernelSet kernels) {
     }
   }
   state.SetBytesProcessed(state.iterations() * io_bytes(node));
+  const double flops = static_cast<double>(s.flops());  // the op registry's count (MatMul: 2 m k n)
+  if (flops > 0) state.counters["GFLOP/s"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // The node graphs of `path`'s nodes of the timed op types whose op, input shapes and attributes
