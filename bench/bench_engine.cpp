@@ -18,7 +18,7 @@
 #include <cstring>
 #include <deque>
 #include <filesystem>
-#include <map>
+#include <set>
 #include <memory>
 #include <random>
 #include <string>
@@ -104,7 +104,7 @@ void BM_Node(benchmark::State& state, const Graph& node, KernelSet kernels) {
 
 // The node graphs of `path`'s nodes of the timed op types whose op, input shapes and attributes
 // no earlier node (of any model) had, with the node's name.
-void collect_nodes(const std::string& path, std::map<std::string, bool>* seen,
+void collect_nodes(const std::string& path, std::set<std::string>* seen,
                    std::vector<std::pair<std::string, Graph>>* out) {
   static const char* const kOps[] = {"MaxPool", "Resize", "Softmax", "MatMul", "Transpose", "Sigmoid"};
   Session s;
@@ -125,10 +125,11 @@ void collect_nodes(const std::string& path, std::map<std::string, bool>* seen,
       for (int64_t d : g.tensors[static_cast<size_t>(t)].shape) key += std::to_string(d) + "x";
     }
     for (const auto& a : n.attributes) {
-      key += "|" + a.first + "=" + std::to_string(a.second.i) + a.second.s;
+      key += "|" + a.first + "=" + std::to_string(a.second.i) + "," + std::to_string(a.second.f) + a.second.s;
       for (int64_t v : a.second.ints) key += "," + std::to_string(v);
+      for (double v : a.second.floats) key += "," + std::to_string(v);
     }
-    if (!seen->emplace(key, true).second) continue;
+    if (!seen->insert(key).second) continue;
     Graph one;
     if (!node_graph(g, k, &one).ok()) continue;
     out->emplace_back(n.op + "/" + n.name, std::move(one));
@@ -162,7 +163,7 @@ int main(int argc, char** argv) {
     }
   // Node graphs live until the end (the benchmarks refer to them; a deque never moves them).
   static std::deque<std::pair<std::string, irtrack::Graph>> nodes;
-  std::map<std::string, bool> seen;
+  std::set<std::string> seen;
   for (const std::string& f : files) {
     std::vector<std::pair<std::string, irtrack::Graph>> found;
     irtrack::collect_nodes(f, &seen, &found);

@@ -1,3 +1,4 @@
+// One node as a graph of its own (see node_graph.h).
 #include "engine/graph/node_graph.h"
 
 #include <cstring>

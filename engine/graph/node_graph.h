@@ -1,8 +1,8 @@
 // One node of a graph as a graph of its own: the node's constant inputs copied in (owned, so
 // the new graph outlives the source), its other inputs as graph inputs and its outputs as
 // graph outputs, in the node's order, with the source's names, dtypes and shapes. For
-// timing one node on its real shapes (bench_engine's node/... benchmarks) and for replaying
-// one layer on inputs dumped from a full run (a per-layer diff's second half).
+// timing one node on its real shapes (bench_engine's node/... benchmarks) and for running one
+// layer alone on a full run's intermediates (tests/engine/test_node_graph.cpp).
 #pragma once
 
 #include <cstddef>
