@@ -109,6 +109,9 @@ if "$IRTRACK" convert --help >/dev/null 2>&1; then
   expect 0 "first beyond 0: a.npy" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dump1"
   rm "$tmp/dump/a.npy" "$tmp/dump1/a.npy"
   expect 2 "compare two .npy files or two folders, not a folder" -- "$IRTRACK" compare "$tmp/dump" "$tmp/x.npy"
+  expect 1 "$tmp/nothing: no such file or folder" -- "$IRTRACK" compare "$tmp/dump" "$tmp/nothing"
+  mkdir -p "$tmp/bad1" "$tmp/bad2"; echo garbage > "$tmp/bad1/t.npy"; cp "$tmp/bad1/t.npy" "$tmp/bad2/t.npy"
+  expect 1 "bad1/t.npy: not a .npy file (bad magic)" -- "$IRTRACK" compare "$tmp/bad1" "$tmp/bad2"
   expect 2 "--atol: '-1' is not a finite number >= 0" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dumpf" --atol -1
   expect 2 "--model and --atol are for two folders" -- "$IRTRACK" compare "$tmp/x.npy" "$tmp/x.npy" --model "$tmp/m.irm"
   expect 1 "bad magic" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dumpf" --model "$tmp/good.json"

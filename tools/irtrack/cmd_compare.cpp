@@ -147,6 +147,8 @@ int cmd_compare(int argc, char** argv) {
   const std::string& a = args.positional[0];
   const std::string& b = args.positional[1];
   std::error_code ec;
+  for (const std::string* path : {&a, &b})
+    if (!fs::exists(*path, ec)) return fail(Status::Error(*path + ": no such file or folder"), 1);
   const bool a_dir = fs::is_directory(a, ec), b_dir = fs::is_directory(b, ec);
   if (a_dir != b_dir)
     return fail(Status::Error("compare two .npy files or two folders, not a " + std::string(a_dir ? "folder" : "file") +
