@@ -111,7 +111,11 @@ if "$IRTRACK" convert --help >/dev/null 2>&1; then
   expect 2 "compare two .npy files or two folders, not a folder" -- "$IRTRACK" compare "$tmp/dump" "$tmp/x.npy"
   expect 1 "$tmp/nothing: no such file or folder" -- "$IRTRACK" compare "$tmp/dump" "$tmp/nothing"
   mkdir -p "$tmp/bad1" "$tmp/bad2"; echo garbage > "$tmp/bad1/t.npy"; cp "$tmp/bad1/t.npy" "$tmp/bad2/t.npy"
+  cp "$tmp/dump/images.npy" "$tmp/bad1/u.npy"; cp "$tmp/dump/images.npy" "$tmp/bad2/u.npy"
   expect 1 "bad1/t.npy: not a .npy file (bad magic)" -- "$IRTRACK" compare "$tmp/bad1" "$tmp/bad2"
+  # the unreadable file is named and skipped: the others are still compared
+  expect 1 "u.npy: 192 elements, max abs 0" -- "$IRTRACK" compare "$tmp/bad1" "$tmp/bad2"
+  expect 1 "1 tensor not compared (above)" -- "$IRTRACK" compare "$tmp/bad1" "$tmp/bad2"
   expect 2 "--atol: '-1' is not a finite number >= 0" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dumpf" --atol -1
   expect 2 "--model and --atol are for two folders" -- "$IRTRACK" compare "$tmp/x.npy" "$tmp/x.npy" --model "$tmp/m.irm"
   expect 1 "bad magic" -- "$IRTRACK" compare "$tmp/dump" "$tmp/dumpf" --model "$tmp/good.json"

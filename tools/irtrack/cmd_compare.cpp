@@ -31,7 +31,8 @@ const char kUsage[] =
     "  for two folders, one line per .npy file both hold (in the model's order of computation\n"
     "  with --model: its inputs, then each node's outputs; files it does not name follow, by\n"
     "  name), the first tensor whose max abs difference exceeds --atol (default 0: any bit\n"
-    "  differs) marked, and the files only one folder holds\n";
+    "  differs) marked, and the files only one folder holds; a file that cannot be read or\n"
+    "  compared is named and skipped, and the exit code is then 1\n";
 
 int fail(const Status& st, int code) {
   std::fprintf(stderr, "irtrack compare: %s\n", st.message().c_str());
@@ -96,7 +97,7 @@ int compare_dirs(const std::string& a_dir, const std::string& b_dir, const std::
   for (const auto& o : order) ordered.insert(o.first);
   for (const std::string& f : in_a)
     if (in_b.count(f) && !ordered.count(f)) order.emplace_back(f, model.empty() ? "" : "not in the model");
-  size_t compared = 0, identical = 0;
+  size_t compared = 0, identical = 0, unreadable = 0;
   std::string first;
   for (const auto& o : order) {
     const std::string& f = o.first;
@@ -106,7 +107,11 @@ int compare_dirs(const std::string& a_dir, const std::string& b_dir, const std::
     st = read_npy(a_dir + "/" + f, &a);
     if (st.ok()) st = read_npy(b_dir + "/" + f, &b);
     if (st.ok()) st = compare_tensors(a, b, &d).prefix(f);
-    if (!st.ok()) return fail(st, 1);
+    if (!st.ok()) {  // reported, and the other tensors still compared
+      std::fprintf(stderr, "irtrack compare: %s\n", st.message().c_str());
+      ++unreadable;
+      continue;
+    }
     ++compared;
     if (d.identical == d.count) ++identical;
     const bool beyond = d.identical != d.count && !(d.max_abs <= atol);
@@ -116,7 +121,7 @@ int compare_dirs(const std::string& a_dir, const std::string& b_dir, const std::
                 o.second.empty() ? "" : (" [" + o.second + "]").c_str(), d.count, d.max_abs, d.max_ulp,
                 identical_percent(d), is_first ? "  <- first difference" : "");
   }
-  std::printf("%zu tensors in both folders, %zu bit-identical; ", compared, identical);
+  std::printf("%zu tensors in both folders, %zu bit-identical; ", compared + unreadable, identical);
   if (first.empty()) std::printf("none differs by more than %g\n", atol);
   else std::printf("first beyond %g: %s\n", atol, first.c_str());
   for (const auto& side : {std::make_pair(&in_a, &in_b), std::make_pair(&in_b, &in_a)}) {
@@ -127,6 +132,10 @@ int compare_dirs(const std::string& a_dir, const std::string& b_dir, const std::
     std::printf("only in %s (%zu):", (side.first == &in_a ? a_dir : b_dir).c_str(), only.size());
     for (const std::string& f : only) std::printf(" %s", f.c_str());
     std::printf("\n");
+  }
+  if (unreadable > 0) {
+    std::fprintf(stderr, "irtrack compare: %zu tensor%s not compared (above)\n", unreadable, unreadable == 1 ? "" : "s");
+    return 1;
   }
   return 0;
 }
