@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <set>
 #include <string>
 #include <vector>
