@@ -324,7 +324,7 @@ void BM_Winograd(benchmark::State& state, const LayerShape& l, int m) {
   LoopClock clock;
   for (auto _ : state) {
     clock.start();
-    for (int64_t n = 0; n < s.n; ++n) (m == 2 ? t->rows_f2 : t->rows_f4)(a, n, 0, winograd_tile_rows(s, m), scratch.data());
+    for (int64_t n = 0; n < s.n; ++n) t->rows_for(m)(a, n, 0, winograd_tile_rows(s, m), scratch.data());
     benchmark::DoNotOptimize(d.y.data());
     clock.stop();
   }
@@ -390,6 +390,7 @@ void register_all() {
     const auto direct = [](benchmark::State& s, const LayerShape& x) { BM_Conv(s, x, true); };
     const auto f2 = [](benchmark::State& s, const LayerShape& x) { BM_Winograd(s, x, 2); };
     const auto f4 = [](benchmark::State& s, const LayerShape& x) { BM_Winograd(s, x, 4); };
+    const auto f6 = [](benchmark::State& s, const LayerShape& x) { BM_Winograd(s, x, 6); };
     const bool three = l.s.kh == 3 && l.s.kw == 3 && l.s.stride_h == 1 && l.s.stride_w == 1 && l.s.groups == 1;
     // The engine's path first ("fast"), then the alternatives a 3x3 stride-1 layer has.
     if (l.path == "winograd_f2") add("fast", f2);
@@ -399,6 +400,7 @@ void register_all() {
       if (l.path != "direct") add("direct", direct);
       if (l.path != "winograd_f2") add("winograd_f2", f2);
       if (l.path != "winograd_f4") add("winograd_f4", f4);
+      add("winograd_f6", f6);  // measured beside F4, never chosen (README)
     }
     if (with_reference) add("reference", [](benchmark::State& s, const LayerShape& x) { BM_Conv(s, x, false); })->Iterations(1);
   }

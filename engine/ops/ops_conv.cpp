@@ -178,7 +178,7 @@ class WinogradConvKernel : public ScratchConvKernel {
     a.bias = n_in > 2 && in[2].data ? in[2].as<const float>() : nullptr;
     a.act = p_.act;
     a.y = out[0].as<float>();
-    const auto rows = m_ == 4 ? t_->rows_f4 : t_->rows_f2;
+    const auto rows = t_->rows_for(m_);
     run_ranges(pool, p_.s.n, winograd_tile_rows(p_.s, m_), conv2d_flops(p_.s),
                [&](int64_t img, int64_t first, int64_t last, float* scratch) { rows(a, img, first, last, scratch); });
     return Status::Ok();

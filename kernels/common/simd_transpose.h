@@ -68,9 +68,11 @@ inline void transpose_square(xsimd::batch<double, A>* r) {
   }
 }
 
-// Splits 16 * M consecutive floats (M = 2 or 4) into M phases of 16:
-// out[q * stride + i] = src[i * M + q]. Two-source permutes on AVX-512 (M loads, M log2 M
-// permutes, M stores — the compiler's per-phase loop reloads all M vectors for each phase);
+// Splits 16 * M consecutive floats (M = 2, 4 or 6) into M phases of 16:
+// out[q * stride + i] = src[i * M + q]. Two-source permutes on AVX-512 (M = 2, 4: M loads,
+// M log2 M permutes, M stores — the compiler's per-phase loop reloads all M vectors for each
+// phase; M = 6: per phase one permute of each pair of vectors, the same indices, and two
+// blends choosing each lane's pair);
 // has_deinterleave16<A> tells where it exists (only that branch is instantiated).
 template <class A>
 constexpr bool has_deinterleave16() {
@@ -83,7 +85,7 @@ constexpr bool has_deinterleave16() {
 
 template <class A, int M>
 inline void deinterleave16(const float* src, float* out, std::ptrdiff_t stride) {
-  static_assert(M == 2 || M == 4, "phases: 2 or 4");
+  static_assert(M == 2 || M == 4 || M == 6, "phases: 2, 4 or 6");
 #if IRTRACK_X86_INTRINSICS
   if constexpr (std::is_same<A, xsimd::avx512bw>::value) {
     if constexpr (M == 2) {
@@ -92,6 +94,22 @@ inline void deinterleave16(const float* src, float* out, std::ptrdiff_t stride) 
       const __m512 a = _mm512_loadu_ps(src), b = _mm512_loadu_ps(src + 16);
       _mm512_storeu_ps(out, _mm512_permutex2var_ps(a, even, b));
       _mm512_storeu_ps(out + stride, _mm512_permutex2var_ps(a, odd, b));
+    } else if constexpr (M == 6) {
+      // Lane i of phase q is entry g = 6 i + q: entry g % 32 of vector pair g / 32.
+      const __m512 v0 = _mm512_loadu_ps(src), v1 = _mm512_loadu_ps(src + 16), v2 = _mm512_loadu_ps(src + 32);
+      const __m512 v3 = _mm512_loadu_ps(src + 48), v4 = _mm512_loadu_ps(src + 64), v5 = _mm512_loadu_ps(src + 80);
+      const __m512i six_i = _mm512_mullo_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                                               _mm512_set1_epi32(6));
+      for (int q = 0; q < 6; ++q) {
+        const __m512i g = _mm512_add_epi32(six_i, _mm512_set1_epi32(q));
+        const __m512i idx = _mm512_and_si512(g, _mm512_set1_epi32(31));
+        const __mmask16 from1 = _mm512_cmpge_epi32_mask(g, _mm512_set1_epi32(32));
+        const __mmask16 from2 = _mm512_cmpge_epi32_mask(g, _mm512_set1_epi32(64));
+        __m512 r = _mm512_permutex2var_ps(v0, idx, v1);
+        r = _mm512_mask_blend_ps(from1, r, _mm512_permutex2var_ps(v2, idx, v3));
+        r = _mm512_mask_blend_ps(from2, r, _mm512_permutex2var_ps(v4, idx, v5));
+        _mm512_storeu_ps(out + q * stride, r);
+      }
     } else {
       // Pairs of vectors to [phase q | phase q + 1] halves, then halves of two pairs joined.
       const __m512i p01 = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29);

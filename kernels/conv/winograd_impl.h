@@ -19,16 +19,23 @@
 namespace irtrack {
 namespace winograd_detail {
 
-// The 1-D transforms of F(2x2, 3x3) and F(4x4, 3x3) (Lavin & Gray), factored so shared
-// partial sums are formed once (the F(4x4) input transform takes 13 operations instead of the
-// 22 of its matrix's non-zero entries, the output transform 10 instead of 18). Products by
-// 2, 4, 5, 8 are fmas; x2 of a difference is an addition (exact).
+// The 1-D transforms of F(2x2, 3x3), F(4x4, 3x3) and F(6x6, 3x3) (Lavin & Gray; F6 with the
+// points 0, +-1, +-2, +-1/2), factored so shared partial sums are formed once (the F(4x4)
+// input transform takes 13 operations instead of the 22 of its matrix's non-zero entries, the
+// output transform 10 instead of 18). Products by constants are fmas (every constant of B^T
+// and A^T is exact in float32); x2 is an addition (exact).
 //   B^T (F4): 4 0 -5 0 1 0 / 0 -4 -4 1 1 0 / 0 4 -4 -1 1 0 / 0 -2 -1 2 1 0 / 0 2 -1 -2 1 0 / 0 4 0 -5 0 1
 //   A^T (F4): 1 1 1 1 1 0 / 0 1 -1 2 -2 0 / 0 1 1 4 4 0 / 0 1 -1 8 -8 1
 //   B^T (F2): 1 0 -1 0 / 0 1 1 0 / 0 -1 1 0 / 0 1 0 -1;  A^T (F2): 1 1 1 0 / 0 1 -1 -1
+//   B^T (F6): 1 0 -21/4 0 21/4 0 -1 0 / 0 1 1 -17/4 -17/4 1 1 0 / 0 -1 1 17/4 -17/4 -1 1 0 /
+//             0 1/2 1/4 -5/2 -5/4 2 1 0 / 0 -1/2 1/4 5/2 -5/4 -2 1 0 / 0 2 4 -5/2 -5 1/2 1 0 /
+//             0 -2 4 5/2 -5 -1/2 1 0 / 0 -1 0 21/4 0 -21/4 0 1
+//   A^T (F6): 1 1 1 1 1 1 1 0 / 0 1 -1 2 -2 1/2 -1/2 0 / 0 1 1 4 4 1/4 1/4 0 /
+//             0 1 -1 8 -8 1/8 -1/8 0 / 0 1 1 16 16 1/16 1/16 0 / 0 1 -1 32 -32 1/32 -1/32 1
 // out[i * os] = (B^T in)[i] for in[j * is], j < m + 2.
 template <class Ops, int M>
 inline void input_transform_1d(const typename Ops::V* in, int is, typename Ops::V* out, int os) {
+  static_assert(M == 2 || M == 4 || M == 6, "F(2x2), F(4x4) or F(6x6)");
   using V = typename Ops::V;
   const V d0 = in[0], d1 = in[is], d2 = in[2 * is], d3 = in[3 * is];
   if constexpr (M == 2) {
@@ -36,6 +43,21 @@ inline void input_transform_1d(const typename Ops::V* in, int is, typename Ops::
     out[os] = Ops::add(d1, d2);
     out[2 * os] = Ops::sub(d2, d1);
     out[3 * os] = Ops::sub(d1, d3);
+  } else if constexpr (M == 6) {
+    const V d4 = in[4 * is], d5 = in[5 * is], d6 = in[6 * is], d7 = in[7 * is];
+    const V t1 = Ops::fma(Ops::set(-4.25f), d4, Ops::add(d2, d6)), t2 = Ops::fma(Ops::set(-4.25f), d3, Ops::add(d1, d5));
+    const V t3 = Ops::fma(Ops::set(-1.25f), d4, Ops::fma(Ops::set(0.25f), d2, d6));       // d6 + d2/4 - 5/4 d4
+    const V t4 = Ops::fma(Ops::set(0.5f), d1, Ops::fma(Ops::set(-2.5f), d3, Ops::add(d5, d5)));  // d1/2 - 5/2 d3 + 2 d5
+    const V t5 = Ops::fma(Ops::set(4.0f), Ops::fma(Ops::set(-1.25f), d4, d2), d6);        // d6 + 4 d2 - 5 d4
+    const V t6 = Ops::fma(Ops::set(0.5f), d5, Ops::fma(Ops::set(-2.5f), d3, Ops::add(d1, d1)));  // 2 d1 - 5/2 d3 + d5/2
+    out[0] = Ops::fma(Ops::set(5.25f), Ops::sub(d4, d2), Ops::sub(d0, d6));
+    out[os] = Ops::add(t1, t2);
+    out[2 * os] = Ops::sub(t1, t2);
+    out[3 * os] = Ops::add(t3, t4);
+    out[4 * os] = Ops::sub(t3, t4);
+    out[5 * os] = Ops::add(t5, t6);
+    out[6 * os] = Ops::sub(t5, t6);
+    out[7 * os] = Ops::fma(Ops::set(5.25f), Ops::sub(d3, d5), Ops::sub(d7, d1));
   } else {
     const V d4 = in[4 * is], d5 = in[5 * is];
     const V t1 = Ops::fma(Ops::set(-4.0f), d2, d4), t2 = Ops::fma(Ops::set(-4.0f), d1, d3);  // d4 - 4 d2, d3 - 4 d1
@@ -57,6 +79,16 @@ inline void output_transform_1d(const typename Ops::V* in, int is, typename Ops:
   if constexpr (M == 2) {
     out[0] = Ops::add(Ops::add(m0, m1), m2);
     out[os] = Ops::sub(Ops::sub(m1, m2), m3);
+  } else if constexpr (M == 6) {
+    const V m4 = in[4 * is], m5 = in[5 * is], m6 = in[6 * is], m7 = in[7 * is];
+    const V s12 = Ops::add(m1, m2), d12 = Ops::sub(m1, m2), s34 = Ops::add(m3, m4), d34 = Ops::sub(m3, m4);
+    const V s56 = Ops::add(m5, m6), d56 = Ops::sub(m5, m6);
+    out[0] = Ops::add(Ops::add(Ops::add(m0, s12), s34), s56);
+    out[os] = Ops::fma(Ops::set(0.5f), d56, Ops::fma(Ops::set(2.0f), d34, d12));
+    out[2 * os] = Ops::fma(Ops::set(0.25f), s56, Ops::fma(Ops::set(4.0f), s34, s12));
+    out[3 * os] = Ops::fma(Ops::set(0.125f), d56, Ops::fma(Ops::set(8.0f), d34, d12));
+    out[4 * os] = Ops::fma(Ops::set(0.0625f), s56, Ops::fma(Ops::set(16.0f), s34, s12));
+    out[5 * os] = Ops::add(Ops::fma(Ops::set(0.03125f), d56, Ops::fma(Ops::set(32.0f), d34, d12)), m7);
   } else {
     const V m4 = in[4 * is], m5 = in[5 * is];
     const V s12 = Ops::add(m1, m2), d12 = Ops::sub(m1, m2), s34 = Ops::add(m3, m4), d34 = Ops::sub(m3, m4);

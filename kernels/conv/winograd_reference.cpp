@@ -26,20 +26,28 @@ struct ScalarOps {
   static void split16(const float*, float*, int64_t) {}
 };
 
-// G of F(m x m, 3 x 3), float64.
-void g_matrix(int m, double g[6][3]) {
+// G of F(m x m, 3 x 3), float64 (m + 2 rows).
+void g_matrix(int m, double g[8][3]) {
   static const double g2[4][3] = {{1, 0, 0}, {0.5, 0.5, 0.5}, {0.5, -0.5, 0.5}, {0, 0, 1}};
   static const double g4[6][3] = {{1.0 / 4, 0, 0},          {-1.0 / 6, -1.0 / 6, -1.0 / 6}, {-1.0 / 6, 1.0 / 6, -1.0 / 6},
                                   {1.0 / 24, 1.0 / 12, 1.0 / 6}, {1.0 / 24, -1.0 / 12, 1.0 / 6}, {0, 0, 1}};
+  static const double g6[8][3] = {{1, 0, 0},
+                                  {-2.0 / 9, -2.0 / 9, -2.0 / 9},
+                                  {-2.0 / 9, 2.0 / 9, -2.0 / 9},
+                                  {1.0 / 90, 1.0 / 45, 2.0 / 45},
+                                  {1.0 / 90, -1.0 / 45, 2.0 / 45},
+                                  {32.0 / 45, 16.0 / 45, 8.0 / 45},
+                                  {32.0 / 45, -16.0 / 45, 8.0 / 45},
+                                  {0, 0, 1}};
   for (int i = 0; i < m + 2; ++i)
-    for (int j = 0; j < 3; ++j) g[i][j] = m == 2 ? g2[i][j] : g4[i][j];
+    for (int j = 0; j < 3; ++j) g[i][j] = m == 2 ? g2[i][j] : m == 4 ? g4[i][j] : g6[i][j];
 }
 
 }  // namespace
 
 const WinogradTable& winograd_reference_table() {
   static const WinogradTable t{"reference", ScalarOps::kMr, 1, &winograd_detail::winograd_rows<ScalarOps, 2>,
-                               &winograd_detail::winograd_rows<ScalarOps, 4>};
+                               &winograd_detail::winograd_rows<ScalarOps, 4>, &winograd_detail::winograd_rows<ScalarOps, 6>};
   return t;
 }
 
@@ -52,14 +60,14 @@ bool winograd_applicable(const Conv2dShape& s) {
 
 std::vector<float> winograd_pack_weights(const Conv2dShape& s, const float* w, int m, int mr) {
   const int a = m + 2;
-  double g[6][3];
+  double g[8][3];
   g_matrix(m, g);
   const int64_t nb = (s.oc + mr - 1) / mr;
   std::vector<float> u(static_cast<size_t>(a * a * nb * s.ic * mr), 0.0f);
   for (int64_t oc = 0; oc < s.oc; ++oc)
     for (int64_t ic = 0; ic < s.ic; ++ic) {
       const float* k = w + (oc * s.ic + ic) * 9;
-      double gk[6][3];  // G k
+      double gk[8][3];  // G k
       for (int i = 0; i < a; ++i)
         for (int j = 0; j < 3; ++j) {
           gk[i][j] = 0;

@@ -1,4 +1,4 @@
-// Winograd F(2x2 / 4x4, 3x3) with xsimd, compiled once per ISA (IRTRACK_ARCH): tiles across
+// Winograd F(2x2 / 4x4 / 6x6, 3x3) with xsimd, compiled once per ISA (IRTRACK_ARCH): tiles across
 // lanes, the algorithm of winograd_impl.h (so the bits of the scalar reference).
 #include <xsimd/xsimd.hpp>
 
@@ -38,7 +38,8 @@ const WinogradTable* IRTRACK_ISA_FN(winograd_isa_table)() {
   // SSE4.2: no FMA, so no bits equal to the reference's std::fma.
   if constexpr (std::is_same<Arch, xsimd::sse4_2>::value) return nullptr;
   static const WinogradTable t{IRTRACK_ISA_NAME, SimdOps::kMr, SimdOps::kWidth,
-                               &winograd_detail::winograd_rows<SimdOps, 2>, &winograd_detail::winograd_rows<SimdOps, 4>};
+                               &winograd_detail::winograd_rows<SimdOps, 2>, &winograd_detail::winograd_rows<SimdOps, 4>,
+                               &winograd_detail::winograd_rows<SimdOps, 6>};
   return &t;
 }
 

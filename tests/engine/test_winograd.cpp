@@ -1,6 +1,7 @@
-// Winograd F(2x2, 3x3) and F(4x4, 3x3): every SIMD table bit-identical to the scalar reference
-// of the same algorithm (all ISAs here), and both within a stated tolerance of direct
-// convolution: max |winograd - direct| <= 1e-5 (F2) / 2e-4 (F4) times rms(direct output).
+// Winograd F(2x2, 3x3), F(4x4, 3x3) and F(6x6, 3x3): every SIMD table bit-identical to the
+// scalar reference of the same algorithm (all ISAs here), and each within a stated tolerance
+// of direct convolution: max |winograd - direct| <= 1e-5 (F2) / 2e-4 (F4, F6) times
+// rms(direct output) (on these cases F4 and F6 both stayed below 2.5e-5).
 // Shapes: odd and tiny planes (1x1 up to 17x33), rows wide enough for tile blocks wholly
 // inside the image (the branch-free input split) on every vector width, widths around the vector width, channel
 // counts that are not multiples of the register block, paddings 0, 1, 2, every activation;
@@ -35,8 +36,8 @@ std::vector<float> run(const WinogradTable& t, int m, const Conv2dShape& s, cons
   a.y = y.data();
   const int64_t rows = winograd_tile_rows(s, m), cut = rows / 2;
   for (int64_t n = 0; n < s.n; ++n) {
-    (m == 2 ? t.rows_f2 : t.rows_f4)(a, n, 0, cut, scratch.data());
-    (m == 2 ? t.rows_f2 : t.rows_f4)(a, n, cut, rows, scratch.data());
+    t.rows_for(m)(a, n, 0, cut, scratch.data());
+    t.rows_for(m)(a, n, cut, rows, scratch.data());
   }
   return y;
 }
@@ -53,7 +54,7 @@ TEST(Winograd, SimdMatchesItsReferenceAndDirectConvolutionWithinTolerance) {
                         // many tile rows in one range: lanes run across rows, blocks and vectors
                         {6, 10, 40, 37, 1}, {3, 5, 33, 2, 1}};
   for (const Case& c : cases)
-    for (int m : {2, 4})
+    for (int m : {2, 4, 6})
       for (Activation act : {Activation::kNone, Activation::kSilu}) {
         Conv2dShape s;
         s.n = 2; s.ic = c.ic; s.ih = c.h; s.iw = c.w; s.oc = c.oc; s.kh = s.kw = 3;
