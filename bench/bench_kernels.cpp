@@ -232,11 +232,12 @@ struct ConvData {
 };
 
 // The direct / pointwise / depthwise fast kernels, or (fast = false) the scalar reference.
-void BM_Conv(benchmark::State& state, const LayerShape& l, bool fast) {
+// With oc_vectors: the direct kernel vectorised over output channels (rows_oc).
+void BM_Conv(benchmark::State& state, const LayerShape& l, bool fast, bool oc_vectors = false) {
   const Conv2dShape& s = l.s;
   ConvData d(s);
   const Conv2dFastTable* t = fast ? conv2d_fast_table(active_isa()) : nullptr;
-  if (fast && (!t || !conv2d_fast_supported(s))) {
+  if (fast && (!t || !conv2d_fast_supported(s) || (oc_vectors && !conv2d_oc_supported(s)))) {
     state.SkipWithError("no fast convolution for this ISA or shape");
     return;
   }
@@ -245,7 +246,9 @@ void BM_Conv(benchmark::State& state, const LayerShape& l, bool fast) {
   if (t) {
     a.s = s;
     a.x = d.x.data();
-    packed = conv2d_is_depthwise(s) ? d.w : conv2d_pack_weights(s, d.w.data(), t->mr);
+    packed = oc_vectors               ? conv2d_pack_weights_oc(s, d.w.data(), t->lanes)
+             : conv2d_is_depthwise(s) ? d.w
+                                      : conv2d_pack_weights(s, d.w.data(), t->mr);
     a.w = packed.data();
     a.bias = d.b.data();
     a.act = l.act;
@@ -258,6 +261,7 @@ void BM_Conv(benchmark::State& state, const LayerShape& l, bool fast) {
     clock.start();
     for (int64_t n = 0; n < s.n; ++n) {
       if (!t) conv2d_reference(s, d.x.data(), d.w.data(), d.b.data(), l.act, d.y.data(), n * s.oc, (n + 1) * s.oc);
+      else if (oc_vectors) t->rows_oc(a, n, 0, s.oh, scratch.data());
       else if (conv2d_is_pointwise(s)) t->pointwise(a, n, 0, s.oh * s.ow, scratch.data());
       else if (conv2d_is_depthwise(s)) t->depthwise_rows(a, n, 0, s.oh, scratch.data());
       else t->rows(a, n, 0, s.oh, scratch.data());
@@ -391,10 +395,12 @@ void register_all() {
     const auto f2 = [](benchmark::State& s, const LayerShape& x) { BM_Winograd(s, x, 2); };
     const auto f4 = [](benchmark::State& s, const LayerShape& x) { BM_Winograd(s, x, 4); };
     const auto f6 = [](benchmark::State& s, const LayerShape& x) { BM_Winograd(s, x, 6); };
+    const auto oc = [](benchmark::State& s, const LayerShape& x) { BM_Conv(s, x, true, true); };
     const bool three = l.s.kh == 3 && l.s.kw == 3 && l.s.stride_h == 1 && l.s.stride_w == 1 && l.s.groups == 1;
     // The engine's path first ("fast"), then the alternatives a 3x3 stride-1 layer has.
     if (l.path == "winograd_f2") add("fast", f2);
     else if (l.path == "winograd_f4") add("fast", f4);
+    else if (l.path == "direct_oc") add("fast", oc);
     else add("fast", direct);
     if (three) {
       if (l.path != "direct") add("direct", direct);
@@ -402,6 +408,8 @@ void register_all() {
       if (l.path != "winograd_f4") add("winograd_f4", f4);
       add("winograd_f6", f6);  // measured beside F4, never chosen (README)
     }
+    if (conv2d_oc_supported(l.s) && l.path != "direct_oc") add("direct_oc", oc);
+    if (l.path == "direct_oc") add("direct", direct);
     if (with_reference) add("reference", [](benchmark::State& s, const LayerShape& x) { BM_Conv(s, x, false); })->Iterations(1);
   }
   for (const FusedPairShape& f : g_pairs)

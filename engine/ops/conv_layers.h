@@ -15,7 +15,8 @@
 namespace irtrack {
 
 // Which convolution kernel runs a layer.
-enum class ConvPath { kReference, kDirect, kPointwise, kDepthwise, kWinogradF2, kWinogradF4 };
+// kDirectOc: the direct kernel vectorised over output channels (conv2d_fast.h, rows_oc).
+enum class ConvPath { kReference, kDirect, kPointwise, kDepthwise, kWinogradF2, kWinogradF4, kDirectOc };
 const char* conv_path_name(ConvPath p);
 // The inverse of conv_path_name; false for an unknown name.
 bool parse_conv_path(const std::string& name, ConvPath* p);

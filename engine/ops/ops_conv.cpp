@@ -122,11 +122,16 @@ class ScratchConvKernel : public OpKernel {
 // a 1x1 convolution's flattened plane).
 class FastConvKernel : public ScratchConvKernel {
  public:
-  FastConvKernel(const ConvParams& p, const Conv2dFastTable* t, const float* w, int threads)
-      : ScratchConvKernel(static_cast<size_t>(conv2d_fast_scratch_floats(p.s, t->lanes)), threads), p_(p), t_(t) {
-    depthwise_ = conv2d_is_depthwise(p.s);
-    pointwise_ = conv2d_is_pointwise(p.s);
-    if (!depthwise_) packed_ = conv2d_pack_weights(p.s, w, t->mr);
+  // oc_vectors: rows_oc (ConvPath::kDirectOc), which needs no scratch.
+  FastConvKernel(const ConvParams& p, const Conv2dFastTable* t, const float* w, int threads, bool oc_vectors = false)
+      : ScratchConvKernel(oc_vectors ? 0 : static_cast<size_t>(conv2d_fast_scratch_floats(p.s, t->lanes)), threads),
+        p_(p),
+        t_(t),
+        oc_vectors_(oc_vectors) {
+    depthwise_ = !oc_vectors && conv2d_is_depthwise(p.s);
+    pointwise_ = !oc_vectors && conv2d_is_pointwise(p.s);
+    if (oc_vectors) packed_ = conv2d_pack_weights_oc(p.s, w, t->lanes);
+    else if (!depthwise_) packed_ = conv2d_pack_weights(p.s, w, t->mr);
   }
   Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t, ThreadPool* pool) override {
     Conv2dFastArgs a;
@@ -143,6 +148,7 @@ class FastConvKernel : public ScratchConvKernel {
     run_ranges(pool, p_.s.n, per_image, conv2d_flops(p_.s), [&](int64_t img, int64_t first, int64_t last, float* scratch) {
       if (pointwise_) t_->pointwise(a, img, first * kPixelBlock, std::min(last * kPixelBlock, plane), scratch);
       else if (depthwise_) t_->depthwise_rows(a, img, first, last, scratch);
+      else if (oc_vectors_) t_->rows_oc(a, img, first, last, scratch);
       else t_->rows(a, img, first, last, scratch);
     });
     return Status::Ok();
@@ -154,7 +160,7 @@ class FastConvKernel : public ScratchConvKernel {
   static constexpr int64_t kPixelBlock = 192;
   ConvParams p_;
   const Conv2dFastTable* t_;
-  bool depthwise_ = false, pointwise_ = false;
+  bool oc_vectors_ = false, depthwise_ = false, pointwise_ = false;
   std::vector<float> packed_;
 };
 
@@ -247,6 +253,22 @@ bool winograd_f4_wins(const Conv2dShape& s) {
   return f4 <= 0.7 * f2;
 }
 
+// Where the direct kernel vectorised over output channels (rows_oc) beats the one vectorised
+// over pixels: strided layers (the backbone's 3x3 stride-2 and the AFPN's k x k stride-k
+// downsamplings) with more than one vector of output channels. On AVX-512 only on outputs
+// narrower than 4 vectors, where the pixel kernel's blocks of up to 3 vectors leave lanes
+// idle (medians of 5 interleaved runs of bench_kernels' `direct_oc` against `fast`:
+// 128 -> 256 3x3 s2 to 16x20 1541 vs 2864 us, 128 -> 128 to 32x40 2804 vs 2996, the
+// downsamplings to 20 or 40 wide 0.39-0.87x; but 64 -> 64 to 64x80 3124 vs 2817 and
+// 16 -> 32 2x2 s2 to 64x80 236 vs 229); on AVX2, whose pixel kernel has 4 x 2 accumulators,
+// on every such layer of the models (0.58-0.78x, 3 interleaved runs with IRTRACK_ISA=avx2).
+// Not measured on NEON, which keeps the pixel kernel.
+bool direct_oc_wins(const Conv2dShape& s, int lanes) {
+  if (!conv2d_oc_supported(s) || s.stride_w < 2 || s.oc <= lanes) return false;
+  if (lanes == 16) return s.ow < 4 * lanes;
+  return lanes == 8;
+}
+
 // The one place the kernel for a layer is chosen (create_conv and conv_layers).
 ConvPath choose_path(const ConvParams& p, const TensorInfo* w, const KernelOptions& k) {
   if (k.set != KernelSet::kFast) return ConvPath::kReference;
@@ -258,6 +280,7 @@ ConvPath choose_path(const ConvParams& p, const TensorInfo* w, const KernelOptio
   if (!conv2d_fast_table(active_isa()) || !conv2d_fast_supported(p.s)) return ConvPath::kReference;
   if (conv2d_is_pointwise(p.s)) return ConvPath::kPointwise;
   if (conv2d_is_depthwise(p.s)) return ConvPath::kDepthwise;
+  if (direct_oc_wins(p.s, conv2d_fast_table(active_isa())->lanes)) return ConvPath::kDirectOc;
   return ConvPath::kDirect;
 }
 
@@ -277,7 +300,8 @@ Status create_conv(const Graph& g, const Node& n, const KernelOptions& k, std::u
     case ConvPath::kDirect:
     case ConvPath::kPointwise:
     case ConvPath::kDepthwise:
-      out->reset(new FastConvKernel(p, conv2d_fast_table(active_isa()), wd, threads));
+    case ConvPath::kDirectOc:
+      out->reset(new FastConvKernel(p, conv2d_fast_table(active_isa()), wd, threads, path == ConvPath::kDirectOc));
       break;
     case ConvPath::kReference:
       out->reset(new ConvKernel(p));
@@ -292,7 +316,8 @@ int64_t flops_conv(const Graph& g, const Node& n) {
   return conv2d_flops(p.s) + (n.inputs.size() > 2 && n.inputs[2] >= 0 ? p.s.n * p.s.oc * p.s.oh * p.s.ow : 0);
 }
 
-constexpr const char* kPathNames[] = {"reference", "direct", "pointwise", "depthwise", "winograd_f2", "winograd_f4"};
+constexpr const char* kPathNames[] = {"reference",   "direct",      "pointwise", "depthwise",
+                                      "winograd_f2", "winograd_f4", "direct_oc"};
 
 }  // namespace
 

@@ -31,6 +31,20 @@ std::vector<float> conv2d_pack_weights(const Conv2dShape& s, const float* w, int
   return p;
 }
 
+bool conv2d_oc_supported(const Conv2dShape& s) {
+  return s.groups == 1 && !conv2d_is_pointwise(s) && s.kw <= 16 && s.kh <= 16;
+}
+
+int64_t conv2d_oc_block(const Conv2dShape& s, int lanes) { return (s.oc <= lanes ? 1 : 2) * lanes; }
+
+std::vector<float> conv2d_pack_weights_oc(const Conv2dShape& s, const float* w, int lanes) {
+  const int64_t block = conv2d_oc_block(s, lanes), k = s.ic * s.kh * s.kw, nb = (s.oc + block - 1) / block;
+  std::vector<float> p(static_cast<size_t>(nb * k * block), 0.0f);
+  for (int64_t oc = 0; oc < s.oc; ++oc)
+    for (int64_t q = 0; q < k; ++q) p[static_cast<size_t>(((oc / block) * k + q) * block + oc % block)] = w[oc * k + q];
+  return p;
+}
+
 int64_t conv2d_fast_panel_len(const Conv2dShape& s, int lanes) {
   const int64_t block = 2 * lanes;
   const int64_t ow_up = (s.ow + block - 1) / block * block;

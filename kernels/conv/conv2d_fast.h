@@ -12,7 +12,9 @@
 //    the flattened plane (no panel);
 //  * conv2d_fast_depthwise_rows: groups == ic == oc, one channel at a time (3x3 stride-1
 //    "same" ones straight from the input rows, without the panel);
-//  * depthwise_pointwise_rows: a depthwise convolution and the 1x1 after it, per row block.
+//  * depthwise_pointwise_rows: a depthwise convolution and the 1x1 after it, per row block;
+//  * rows_oc: groups 1, vectorised over output channels instead of pixels (each input value
+//    broadcast, no panel), for strided layers with narrow outputs (engine: direct_oc_wins).
 #pragma once
 
 #include <cstdint>
@@ -45,6 +47,12 @@ struct Conv2dFastTable {
   // image n, dw's output never stored (dw.y unused). Bits as running the two one by one.
   void (*depthwise_pointwise_rows)(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw, int64_t n, int64_t row_begin,
                                    int64_t row_end, float* scratch);
+  // Direct convolution (groups 1, conv2d_oc_supported) vectorised over output channels: a
+  // block of conv2d_oc_block output channels x up to 24 / 12 pixels of one row per register
+  // block, each input value broadcast, weights packed by conv2d_pack_weights_oc; no panel (the
+  // input is read in place), pixels whose taps leave the image skip those taps as the
+  // reference does. Output rows [row_begin, row_end) of image n; needs no scratch.
+  void (*rows_oc)(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float* scratch);
 };
 
 // The table for `isa`, or null when there is none (scalar, and SSE4.2, which has no FMA to
@@ -58,6 +66,12 @@ bool conv2d_fast_supported(const Conv2dShape& s);
 
 // [group][oc block][K = icg*kh*kw][mr], oc beyond the group zero-filled.
 std::vector<float> conv2d_pack_weights(const Conv2dShape& s, const float* w, int mr);
+// rows_oc: groups 1, not a 1x1 (conv2d_is_pointwise), kernel up to 16 x 16.
+bool conv2d_oc_supported(const Conv2dShape& s);
+// rows_oc's output channels per block: two vectors, or one where the layer has at most one.
+int64_t conv2d_oc_block(const Conv2dShape& s, int lanes);
+// [oc block][K = ic*kh*kw][block], oc beyond the layer zero-filled (block = conv2d_oc_block).
+std::vector<float> conv2d_pack_weights_oc(const Conv2dShape& s, const float* w, int lanes);
 int64_t conv2d_fast_panel_len(const Conv2dShape& s, int lanes);
 // Floats of scratch one thread needs.
 int64_t conv2d_fast_scratch_floats(const Conv2dShape& s, int lanes);

@@ -565,6 +565,157 @@ void depthwise_rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64
   }
 }
 
+// ---- Direct convolution vectorised over output channels (rows_oc, conv2d_fast.h) ----
+// Output-channel vectors per block: 2 (32 channels on AVX-512), 1 where the layer has at most
+// one vector of them. Pixels per block: as many as leave registers for the weights and the
+// broadcast (AVX-512: 12 x 2 or 24 x 1 accumulators of 32 registers; 16-register ISAs half).
+constexpr int oc_block_pixels(int nb) { return (kW >= 16 ? 24 : 12) / nb; }
+
+// The taps of P consecutive interior output pixels from ox0 (every tap inside the image) for
+// one block of NB output-channel vectors: acc[p][j] over K = (ic, kh, kw) in order, rows
+// outside the image skipped — the reference's operations per output. SW: the stride as a
+// constant (0: s.stride_w at run time).
+template <int NB, int P, int SW>
+inline void oc_taps(const Conv2dShape& s, const float* x_img, const float* w, const int64_t* row_at, int64_t ox0,
+                    F (&acc)[P][NB]) {
+  const int64_t sw = SW > 0 ? SW : s.stride_w;
+  for (int p = 0; p < P; ++p)
+    for (int j = 0; j < NB; ++j) acc[p][j] = F(0.0f);
+  const int64_t plane = s.ih * s.iw, col0 = ox0 * sw - s.pad_left;
+  for (int64_t c = 0; c < s.ic; ++c) {
+    const float* xc = x_img + c * plane;
+    for (int64_t u = 0; u < s.kh; ++u) {
+      if (row_at[u] < 0) {
+        w += s.kw * NB * kW;
+        continue;
+      }
+      const float* r = xc + row_at[u] + col0;
+      for (int64_t v = 0; v < s.kw; ++v, w += NB * kW) {
+        F wv[NB];
+        for (int j = 0; j < NB; ++j) wv[j] = F::load_unaligned(w + j * kW);
+        const float* b = r + v * s.dil_w;
+        for (int p = 0; p < P; ++p) {
+          const F xb(b[p * sw]);
+          for (int j = 0; j < NB; ++j) acc[p][j] = simd::fma_exact<Arch>(wv[j], xb, acc[p][j]);
+        }
+      }
+    }
+  }
+}
+
+// One output pixel whose taps reach outside the image: the taps outside skipped, as the
+// reference does.
+template <int NB>
+inline void oc_taps_edge(const Conv2dShape& s, const float* x_img, const float* w, const int64_t* row_at, int64_t ox,
+                         F (&acc)[1][NB]) {
+  for (int j = 0; j < NB; ++j) acc[0][j] = F(0.0f);
+  const int64_t plane = s.ih * s.iw;
+  for (int64_t c = 0; c < s.ic; ++c)
+    for (int64_t u = 0; u < s.kh; ++u) {
+      if (row_at[u] < 0) {
+        w += s.kw * NB * kW;
+        continue;
+      }
+      for (int64_t v = 0; v < s.kw; ++v, w += NB * kW) {
+        const int64_t ix = ox * s.stride_w - s.pad_left + v * s.dil_w;
+        if (ix < 0 || ix >= s.iw) continue;
+        const F xb(x_img[c * plane + row_at[u] + ix]);
+        for (int j = 0; j < NB; ++j) acc[0][j] = simd::fma_exact<Arch>(F::load_unaligned(w + j * kW), xb, acc[0][j]);
+      }
+    }
+}
+
+// Bias, activation and the store of P pixels x `valid` channels: through a stack tile, as
+// each output channel's P pixels are contiguous in NCHW.
+template <int NB, int P>
+inline void oc_store(const Conv2dFastArgs& a, const float* bias_block, F (&acc)[P][NB], int64_t oc0, int64_t valid,
+                     float* y_row, int64_t plane) {
+  alignas(64) float tile[P][NB * kW];
+  for (int p = 0; p < P; ++p)
+    for (int j = 0; j < NB; ++j) {
+      F v = acc[p][j];
+      if (a.bias) v = v + F::load_unaligned(bias_block + j * kW);
+      activate(a.act, v).store_aligned(&tile[p][j * kW]);
+    }
+  for (int64_t m = 0; m < valid; ++m) {
+    float* dst = y_row + (oc0 + m) * plane;
+    for (int p = 0; p < P; ++p) dst[p] = tile[p][m];
+  }
+}
+
+template <int NB, int P, int SW>
+inline void oc_pixels(const Conv2dFastArgs& a, const float* x_img, const float* w, const float* bias_block,
+                      const int64_t* row_at, int64_t ox0, int64_t oc0, int64_t valid, float* y_row, int64_t plane) {
+  F acc[P][NB];
+  oc_taps<NB, P, SW>(a.s, x_img, w, row_at, ox0, acc);
+  oc_store<NB, P>(a, bias_block, acc, oc0, valid, y_row + ox0, plane);
+}
+
+// The last n (< the block's pixels) interior pixels from ox0, as one block of n.
+template <int NB, int SW, int P = oc_block_pixels(NB) - 1>
+inline void oc_pixels_rest(const Conv2dFastArgs& a, const float* x_img, const float* w, const float* bias_block,
+                           const int64_t* row_at, int64_t ox0, int64_t n, int64_t oc0, int64_t valid, float* y_row,
+                           int64_t plane) {
+  if constexpr (P > 0) {
+    if (n == P) return oc_pixels<NB, P, SW>(a, x_img, w, bias_block, row_at, ox0, oc0, valid, y_row, plane);
+    oc_pixels_rest<NB, SW, P - 1>(a, x_img, w, bias_block, row_at, ox0, n, oc0, valid, y_row, plane);
+  }
+}
+
+template <int NB, int SW>
+void rows_oc_nb(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end) {
+  const Conv2dShape& s = a.s;
+  constexpr int64_t kBlock = NB * kW;
+  constexpr int kP = oc_block_pixels(NB);
+  const int64_t k = s.ic * s.kh * s.kw, nb = (s.oc + kBlock - 1) / kBlock, plane = s.oh * s.ow;
+  const float* x_img = a.x + n * s.ic * s.ih * s.iw;
+  // Output columns whose taps all lie inside the image: [x_lo, x_hi).
+  const int64_t reach = (s.kw - 1) * s.dil_w;
+  const int64_t x_lo = std::min<int64_t>(s.ow, (s.pad_left + s.stride_w - 1) / s.stride_w);
+  const int64_t x_hi = std::max<int64_t>(
+      x_lo, std::min<int64_t>(s.ow, s.iw - 1 + s.pad_left - reach < 0 ? 0 : (s.iw - 1 + s.pad_left - reach) / s.stride_w + 1));
+  for (int64_t oy = row_begin; oy < row_end; ++oy) {
+    int64_t row_at[16];  // input row offset of each kernel row, -1 outside the image
+    for (int64_t u = 0; u < s.kh; ++u) {
+      const int64_t iy = oy * s.stride_h - s.pad_top + u * s.dil_h;
+      row_at[u] = iy >= 0 && iy < s.ih ? iy * s.iw : -1;
+    }
+    float* y_row = a.y + n * s.oc * plane + oy * s.ow;
+    // Output-channel blocks outer: one block's weights stay in L2 over the row (with the pixel
+    // blocks outer and the channel blocks inner, every layer of the models' stride-2 3x3s was
+    // 15-25 % slower: 5 alternating rounds of bench_kernels).
+    for (int64_t b = 0; b < nb; ++b) {
+      const float* w = a.w + b * k * kBlock;
+      const int64_t oc0 = b * kBlock, valid = std::min<int64_t>(kBlock, s.oc - oc0);
+      alignas(64) float bias_block[kBlock] = {};
+      if (a.bias) std::copy(a.bias + oc0, a.bias + oc0 + valid, bias_block);
+      const auto edge = [&](int64_t ox) {
+        F acc[1][NB];
+        oc_taps_edge<NB>(s, x_img, w, row_at, ox, acc);
+        oc_store<NB, 1>(a, bias_block, acc, oc0, valid, y_row + ox, plane);
+      };
+      for (int64_t ox = 0; ox < x_lo; ++ox) edge(ox);
+      int64_t ox = x_lo;
+      for (; ox + kP <= x_hi; ox += kP) oc_pixels<NB, kP, SW>(a, x_img, w, bias_block, row_at, ox, oc0, valid, y_row, plane);
+      if (ox < x_hi) oc_pixels_rest<NB, SW>(a, x_img, w, bias_block, row_at, ox, x_hi - ox, oc0, valid, y_row, plane);
+      for (ox = x_hi; ox < s.ow; ++ox) edge(ox);
+    }
+  }
+}
+
+void rows_oc(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float*) {
+  const bool two = conv2d_oc_block(a.s, kW) > kW;
+  const int64_t sw = a.s.stride_w;
+  if (two) {
+    if (sw == 2) return rows_oc_nb<2, 2>(a, n, row_begin, row_end);
+    if (sw == 1) return rows_oc_nb<2, 1>(a, n, row_begin, row_end);
+    return rows_oc_nb<2, 0>(a, n, row_begin, row_end);
+  }
+  if (sw == 2) return rows_oc_nb<1, 2>(a, n, row_begin, row_end);
+  if (sw == 1) return rows_oc_nb<1, 1>(a, n, row_begin, row_end);
+  rows_oc_nb<1, 0>(a, n, row_begin, row_end);
+}
+
 // A depthwise convolution and the 1x1 that consumes it, per block of output rows: the
 // depthwise rows of every channel into a row buffer (L2-sized), then the 1x1 over the buffer
 // straight into the output — the depthwise tensor is never written. Same per-output
@@ -612,8 +763,8 @@ const Conv2dFastTable* IRTRACK_ISA_FN(conv2d_fast_isa_table)() {
   // SSE4.2 has no fused multiply-add (xsimd emulates fma as a multiply and an add, two
   // roundings), so it could not match the reference's std::fma: that ISA runs the reference.
   if constexpr (std::is_same<Arch, xsimd::sse4_2>::value) return nullptr;
-  static const Conv2dFastTable table{IRTRACK_ISA_NAME, kMr, kW, &rows, &pointwise, &depthwise_rows,
-                                     &depthwise_pointwise_rows};
+  static const Conv2dFastTable table{IRTRACK_ISA_NAME, kMr,      kW, &rows, &pointwise, &depthwise_rows,
+                                     &depthwise_pointwise_rows, &rows_oc};
   return &table;
 }
 

@@ -37,7 +37,10 @@ Conv2dShape shape_of(const Case& c, int64_t n) {
   return s;
 }
 
-void check(const Case& c, const Conv2dFastTable& t, Activation act, bool with_bias, uint32_t seed) {
+// With oc_vectors, the layer runs rows_oc (the direct kernel vectorised over output channels)
+// instead of the kernel the shape would otherwise take.
+void check(const Case& c, const Conv2dFastTable& t, Activation act, bool with_bias, uint32_t seed,
+           bool oc_vectors = false) {
   const Conv2dShape s = shape_of(c, 2);
   ASSERT_GT(s.oh, 0);
   ASSERT_GT(s.ow, 0);
@@ -59,7 +62,10 @@ void check(const Case& c, const Conv2dFastTable& t, Activation act, bool with_bi
   a.y = got.data() + 1;
   a.panel_len = conv2d_fast_panel_len(s, t.lanes);
   std::vector<float> packed;
-  if (conv2d_is_depthwise(s)) {
+  if (oc_vectors) {
+    packed = conv2d_pack_weights_oc(s, w.data(), t.lanes);
+    a.w = packed.data();
+  } else if (conv2d_is_depthwise(s)) {
     a.w = w.data();
   } else {
     packed = conv2d_pack_weights(s, w.data(), t.mr);
@@ -67,7 +73,11 @@ void check(const Case& c, const Conv2dFastTable& t, Activation act, bool with_bi
   }
   std::vector<float> scratch(static_cast<size_t>(conv2d_fast_scratch_floats(s, t.lanes)), kGuard);
   for (int64_t n = 0; n < s.n; ++n) {
-    if (conv2d_is_pointwise(s)) {
+    if (oc_vectors) {
+      const int64_t cut = s.oh / 2;
+      t.rows_oc(a, n, 0, cut, scratch.data());
+      t.rows_oc(a, n, cut, s.oh, scratch.data());
+    } else if (conv2d_is_pointwise(s)) {
       const int64_t plane = s.oh * s.ow, cut = plane / 3;  // an uneven split, as threads do
       t.pointwise(a, n, 0, cut, scratch.data());
       t.pointwise(a, n, cut, plane, scratch.data());
@@ -126,6 +136,10 @@ std::vector<Case> policy(int lanes) {
   // 1x1 to many output-channel blocks (as the models' 1x1s to 256 channels), over whole pixel
   // blocks and a partial one, oc not a block multiple.
   cases.push_back({7, 3, 3 * n + 2, 37, 1, 1, 1, 0, 0, 0, 0, 1, 1});
+  // rows_oc: two output-channel vectors with a partial second block, whole pixel blocks and
+  // every shorter rest, stride 2 (the backbone's downsampling) and 1.
+  cases.push_back({5, 9, 3 * n + 7, 2 * n + 5, 3, 3, 2, 1, 1, 1, 1, 1, 1});
+  cases.push_back({3, 5, 4 * n + 9, 3 * n, 3, 3, 1, 1, 1, 1, 1, 1, 1});
   return cases;
 }
 
@@ -141,8 +155,13 @@ TEST(Conv2dFast, BitIdenticalToTheReferenceOnEveryIsa) {
         SCOPED_TRACE(::testing::Message() << isa_name(isa) << " ic=" << c.ic << " iw=" << c.iw << " k=" << c.kh << "x"
                                           << c.kw << " s=" << c.stride << " g=" << c.groups);
         check(c, *t, act, seed % 2 == 0, seed);
-        ++seed;
         if (HasFatalFailure()) return;
+        if (conv2d_oc_supported(shape_of(c, 1))) {
+          SCOPED_TRACE("rows_oc");
+          check(c, *t, act, seed % 2 == 1, seed, true);
+          if (HasFatalFailure()) return;
+        }
+        ++seed;
       }
   }
   EXPECT_GT(tested, 0) << "no SIMD ISA available";

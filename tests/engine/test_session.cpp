@@ -291,7 +291,7 @@ TEST(ConvLayers, ListsEveryConvWithItsShapeAndPath) {
   ASSERT_TRUE(conv_layers(s.graph(), KernelOptions(), &layers).ok());
   for (const ConvLayer& l : layers) EXPECT_EQ(ConvPath::kReference, l.path) << l.node;
   for (ConvPath p : {ConvPath::kReference, ConvPath::kDirect, ConvPath::kPointwise, ConvPath::kDepthwise,
-                     ConvPath::kWinogradF2, ConvPath::kWinogradF4}) {
+                     ConvPath::kWinogradF2, ConvPath::kWinogradF4, ConvPath::kDirectOc}) {
     ConvPath back;
     ASSERT_TRUE(parse_conv_path(conv_path_name(p), &back));
     EXPECT_EQ(p, back);
