@@ -300,6 +300,52 @@ TEST(ConvLayers, ListsEveryConvWithItsShapeAndPath) {
   EXPECT_FALSE(parse_conv_path("im2col", &unused));
 }
 
+// The direct kernel vectorised over output channels (direct_oc) takes strided layers with
+// more than one vector of output channels — on AVX-512 only narrow outputs, on AVX2 all,
+// NEON none (ops_conv.cpp: direct_oc_wins); stride 1 keeps the pixel kernel.
+TEST(ConvLayers, StridedLayersWithManyOutputChannelsTakeTheOutputChannelKernel) {
+  Graph g;
+  const int32_t x = input(&g, "images", {1, 8, 12, 200});
+  const int32_t w1 = fconst(&g, "w1", {40, 8, 3, 3}, random_vec(40 * 8 * 9, 1));
+  const int32_t w2 = fconst(&g, "w2", {40, 8, 3, 3}, random_vec(40 * 8 * 9, 2));
+  const int32_t w3 = fconst(&g, "w3", {8, 8, 3, 3}, random_vec(8 * 8 * 9, 3));
+  const int32_t w4 = fconst(&g, "w4", {40, 8, 2, 2}, random_vec(40 * 8 * 4, 4));
+  const int32_t y1 = activation(&g, "y1"), y2 = activation(&g, "y2"), y3 = activation(&g, "y3");
+  const int32_t y4 = activation(&g, "y4"), xs = input(&g, "narrow", {1, 8, 12, 40});
+  Node& n1 = node(&g, "Conv", {x, w1}, {y1}, "/s2_wide");  // 12x200 -> 6x100
+  n1.attributes["pads"] = ints({1, 1, 1, 1});
+  n1.attributes["strides"] = ints({2, 2});
+  Node& n2 = node(&g, "Conv", {x, w2}, {y2}, "/s1");  // 8 channels in: no Winograd
+  n2.attributes["pads"] = ints({1, 1, 1, 1});
+  Node& n3 = node(&g, "Conv", {x, w3}, {y3}, "/s2_few_out");  // 8 output channels
+  n3.attributes["pads"] = ints({1, 1, 1, 1});
+  n3.attributes["strides"] = ints({2, 2});
+  Node& n4 = node(&g, "Conv", {xs, w4}, {y4}, "/s2_narrow");  // 12x40 -> 6x20
+  n4.attributes["strides"] = ints({2, 2});
+  output(&g, y1, {1, 40, 6, 100});
+  output(&g, y2, {1, 40, 12, 200});
+  output(&g, y3, {1, 8, 6, 100});
+  output(&g, y4, {1, 40, 6, 20});
+  Session s;
+  ASSERT_TRUE(s.load_graph(std::move(g), SessionOptions()).ok());
+  KernelOptions fast;
+  fast.set = KernelSet::kFast;
+  std::vector<ConvLayer> layers;
+  ASSERT_TRUE(conv_layers(s.graph(), fast, &layers).ok());
+  ASSERT_EQ(4u, layers.size());
+  const Conv2dFastTable* t = conv2d_fast_table(active_isa());
+  const int lanes = t ? t->lanes : 0;
+  const ConvPath oc_or_direct = lanes == 8 || lanes == 16 ? ConvPath::kDirectOc : ConvPath::kDirect;
+  if (!t) {
+    for (const ConvLayer& l : layers) EXPECT_EQ(ConvPath::kReference, l.path) << l.node;
+    return;
+  }
+  EXPECT_EQ(lanes == 8 ? ConvPath::kDirectOc : ConvPath::kDirect, layers[0].path);  // 100 wide: 6+ vectors
+  EXPECT_EQ(ConvPath::kDirect, layers[1].path);
+  EXPECT_EQ(ConvPath::kDirect, layers[2].path);
+  EXPECT_EQ(oc_or_direct, layers[3].path);  // 20 wide
+}
+
 // Run-time depthwise + 1x1 fusion: only a pair whose middle tensor nothing else reads (and
 // that is no graph output) fuses; the fused session gives the reference kernels' bits at 1 and
 // 2 threads, and the middle tensor takes no arena bytes.
