@@ -68,6 +68,8 @@ struct LayerShape {
 struct FusedPairShape {
   LayerShape dw, pw;
   std::string name;  // benchmark name stem
+  bool has_after = false;
+  LayerShape after;  // the second 1x1 in the same pass (has_after)
 };
 
 Activation parse_act(const std::string& a, bool* ok) {
@@ -149,21 +151,43 @@ bool read_layer_shapes(const std::string& path, std::vector<LayerShape>* out, st
     ++(*out)[it->second].per_model[c[0]];
     by_node[{c[0], c[1]}] = it->second;
   }
-  std::set<std::string> pair_names;  // distinct pairs
+  // A 1x1 row's fused_into names the second 1x1 run in its pair's pass.
+  std::map<std::pair<std::string, std::string>, size_t> after_of;  // (model, 1x1 node) -> out index
   for (const PairRow& r : pair_rows) {
-    const auto dw = by_node.find({r.model, r.dw}), pw = by_node.find({r.model, r.pw});
-    if (pw == by_node.end()) {
+    const auto first = by_node.find({r.model, r.dw}), second = by_node.find({r.model, r.pw});
+    if (second == by_node.end()) {
       *err = path + ":" + std::to_string(r.line) + ": fused_into names '" + r.pw + "', no layer of model " + r.model;
       return false;
     }
+    const LayerShape &a = (*out)[first->second], &b = (*out)[second->second];
+    if (!conv2d_is_pointwise(a.s)) continue;
+    if (!conv2d_is_pointwise(b.s) || b.s.ic != a.s.oc || b.s.ih != a.s.oh || b.s.iw != a.s.ow || b.s.n != a.s.n) {
+      *err = path + ":" + std::to_string(r.line) + ": fused_into names a layer that is not a 1x1 reading this one";
+      return false;
+    }
+    after_of[{r.model, r.dw}] = second->second;
+  }
+  std::set<std::string> pair_names;  // distinct pairs
+  for (const PairRow& r : pair_rows) {
+    const auto dw = by_node.find({r.model, r.dw}), pw = by_node.find({r.model, r.pw});
     const LayerShape &d = (*out)[dw->second], &q = (*out)[pw->second];
+    if (conv2d_is_pointwise(d.s)) continue;  // a second 1x1 (above)
     if (!conv2d_is_depthwise(d.s) || !conv2d_is_pointwise(q.s) || q.s.ic != d.s.oc || q.s.ih != d.s.oh ||
         q.s.iw != d.s.ow || q.s.n != d.s.n) {
       *err = path + ":" + std::to_string(r.line) + ": fused_into pairs layers that are not a depthwise and its 1x1";
       return false;
     }
-    const std::string name = d.name + "+" + q.name;
-    if (pair_names.insert(name).second) pairs->push_back(FusedPairShape{d, q, name});
+    FusedPairShape f;
+    f.dw = d;
+    f.pw = q;
+    f.name = d.name + "+" + q.name;
+    const auto after = after_of.find({r.model, r.pw});
+    if (after != after_of.end()) {
+      f.has_after = true;
+      f.after = (*out)[after->second];
+      f.name += "+" + f.after.name;
+    }
+    if (pair_names.insert(f.name).second) pairs->push_back(f);
   }
   return true;
 }
@@ -281,9 +305,11 @@ void BM_FusedPair(benchmark::State& state, const FusedPairShape& f) {
     state.SkipWithError("no fast convolution for this ISA or shape");
     return;
   }
-  ConvData d(f.dw.s), p(f.pw.s);
+  ConvData d(f.dw.s), p(f.pw.s), q(f.has_after ? f.after.s : f.pw.s);
   const std::vector<float> packed = conv2d_pack_weights(f.pw.s, p.w.data(), t->mr);
-  std::vector<float> scratch(static_cast<size_t>(conv2d_fused_scratch_floats(f.dw.s, f.pw.s, t->lanes)));
+  const std::vector<float> packed_after = f.has_after ? conv2d_pack_weights(f.after.s, q.w.data(), t->mr) : std::vector<float>();
+  std::vector<float> scratch(static_cast<size_t>(
+      conv2d_fused_scratch_floats(f.dw.s, f.pw.s, t->lanes, f.has_after ? &f.after.s : nullptr)));
   Conv2dFastArgs da, pa;
   da.s = f.dw.s;
   da.x = d.x.data();
@@ -296,14 +322,24 @@ void BM_FusedPair(benchmark::State& state, const FusedPairShape& f) {
   pa.bias = p.b.data();
   pa.act = f.pw.act;
   pa.y = p.y.data();
+  Conv2dFastArgs aa;
+  if (f.has_after) {
+    aa.s = f.after.s;
+    aa.w = packed_after.data();
+    aa.bias = q.b.data();
+    aa.act = f.after.act;
+    aa.y = q.y.data();
+  }
   LoopClock clock;
   for (auto _ : state) {
     clock.start();
-    for (int64_t n = 0; n < f.dw.s.n; ++n) t->depthwise_pointwise_rows(da, pa, n, 0, f.dw.s.oh, scratch.data());
-    benchmark::DoNotOptimize(p.y.data());
+    for (int64_t n = 0; n < f.dw.s.n; ++n)
+      t->depthwise_pointwise_rows(da, pa, f.has_after ? &aa : nullptr, n, 0, f.dw.s.oh, scratch.data());
+    benchmark::DoNotOptimize(f.has_after ? q.y.data() : p.y.data());
     clock.stop();
   }
-  set_rate_counters(state, conv2d_flops(f.dw.s) + conv2d_flops(f.pw.s), clock.seconds());
+  set_rate_counters(state, conv2d_flops(f.dw.s) + conv2d_flops(f.pw.s) + (f.has_after ? conv2d_flops(f.after.s) : 0),
+                    clock.seconds());
   state.SetLabel(t->isa);
 }
 

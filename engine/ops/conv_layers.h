@@ -37,12 +37,13 @@ Status conv_layers(const Graph& g, const KernelOptions& options, std::vector<Con
 // that is not a valid Conv).
 ConvPath conv_node_path(const Graph& g, const Node& n, const KernelOptions& options);
 
-// A depthwise Conv `dw` and the 1x1 Conv `pw` that reads its output, as one fast kernel
-// (kernels/conv/conv2d_fast.h, depthwise_pointwise_rows): bit-identical to the two kernels
-// run one after the other, and the depthwise output is never stored. Both must be on their
-// fast paths (kDepthwise, kPointwise). Its inputs, in order: dw's x, weights, bias (or none),
-// pw's weights, bias (or none); its output: pw's.
-Status create_fused_depthwise_pointwise(const Graph& g, const Node& dw, const Node& pw, const KernelOptions& options,
-                                        std::unique_ptr<OpKernel>* out);
+// A depthwise Conv `dw` and the 1x1 Conv `pw` that reads its output (and, with `after`, the
+// 1x1 Conv that reads pw's), as one fast kernel (kernels/conv/conv2d_fast.h,
+// depthwise_pointwise_rows): bit-identical to the kernels run one after the other, and the
+// depthwise output (and pw's, with `after`) is never stored. All must be on their fast paths
+// (kDepthwise, kPointwise). Its inputs, in order: dw's x, weights, bias (or none), pw's
+// weights, bias (or none), after's weights, bias (or none); its output: pw's, or after's.
+Status create_fused_depthwise_pointwise(const Graph& g, const Node& dw, const Node& pw, const Node* after,
+                                        const KernelOptions& options, std::unique_ptr<OpKernel>* out);
 
 }  // namespace irtrack

@@ -201,16 +201,24 @@ class WinogradConvKernel : public ScratchConvKernel {
 // create_fused_depthwise_pointwise); work items are row blocks of one image.
 class FusedDepthwisePointwiseKernel : public ScratchConvKernel {
  public:
+  // after: the second 1x1's parameters and weights, or null.
   FusedDepthwisePointwiseKernel(const ConvParams& dw, const ConvParams& pw, const Conv2dFastTable* t, const float* pw_w,
-                                int threads)
-      : ScratchConvKernel(static_cast<size_t>(conv2d_fused_scratch_floats(dw.s, pw.s, t->lanes)), threads),
+                                const ConvParams* after, const float* after_w, int threads)
+      : ScratchConvKernel(
+            static_cast<size_t>(conv2d_fused_scratch_floats(dw.s, pw.s, t->lanes, after ? &after->s : nullptr)), threads),
         dw_(dw),
         pw_(pw),
         t_(t),
         rows_(conv2d_fused_block_rows(dw.s.ow, t->lanes)),
-        packed_(conv2d_pack_weights(pw.s, pw_w, t->mr)) {}
-  Status run(const TensorRef* in, size_t, const TensorRef* out, size_t, ThreadPool* pool) override {
-    Conv2dFastArgs d, p;
+        packed_(conv2d_pack_weights(pw.s, pw_w, t->mr)) {
+    if (after) {
+      after_ = *after;
+      has_after_ = true;
+      packed_after_ = conv2d_pack_weights(after->s, after_w, t->mr);
+    }
+  }
+  Status run(const TensorRef* in, size_t n_in, const TensorRef* out, size_t, ThreadPool* pool) override {
+    Conv2dFastArgs d, p, a;
     d.s = dw_.s;
     d.x = in[0].as<const float>();
     d.w = in[1].as<const float>();
@@ -221,17 +229,27 @@ class FusedDepthwisePointwiseKernel : public ScratchConvKernel {
     p.w = packed_.data();
     p.bias = in[4].data ? in[4].as<const float>() : nullptr;
     p.act = pw_.act;
-    p.y = out[0].as<float>();
+    p.y = has_after_ ? nullptr : out[0].as<float>();
+    if (has_after_) {
+      a.s = after_.s;
+      a.w = packed_after_.data();
+      a.bias = n_in > 6 && in[6].data ? in[6].as<const float>() : nullptr;
+      a.act = after_.act;
+      a.y = out[0].as<float>();
+    }
     const int64_t oh = dw_.s.oh, blocks = (oh + rows_ - 1) / rows_;
-    run_ranges(pool, dw_.s.n, blocks, conv2d_flops(dw_.s) + conv2d_flops(pw_.s),
-               [&](int64_t img, int64_t first, int64_t last, float* scratch) {
-                 t_->depthwise_pointwise_rows(d, p, img, first * rows_, std::min(last * rows_, oh), scratch);
-               });
+    const int64_t flops = conv2d_flops(dw_.s) + conv2d_flops(pw_.s) + (has_after_ ? conv2d_flops(after_.s) : 0);
+    run_ranges(pool, dw_.s.n, blocks, flops, [&](int64_t img, int64_t first, int64_t last, float* scratch) {
+      t_->depthwise_pointwise_rows(d, p, has_after_ ? &a : nullptr, img, first * rows_, std::min(last * rows_, oh),
+                                   scratch);
+    });
     return Status::Ok();
   }
 
  private:
-  ConvParams dw_, pw_;
+  ConvParams dw_, pw_, after_;
+  bool has_after_ = false;
+  std::vector<float> packed_after_;
   const Conv2dFastTable* t_;
   int64_t rows_;
   std::vector<float> packed_;
@@ -338,17 +356,23 @@ ConvPath conv_node_path(const Graph& g, const Node& n, const KernelOptions& opti
   return choose_path(p, input_tensor(g, n, 1), options);
 }
 
-Status create_fused_depthwise_pointwise(const Graph& g, const Node& dw, const Node& pw, const KernelOptions& options,
-                                        std::unique_ptr<OpKernel>* out) {
-  ConvParams d, p;
+Status create_fused_depthwise_pointwise(const Graph& g, const Node& dw, const Node& pw, const Node* after,
+                                        const KernelOptions& options, std::unique_ptr<OpKernel>* out) {
+  ConvParams d, p, a;
   IRTRACK_RETURN_IF_ERROR(conv_params(g, dw, &d));
   IRTRACK_RETURN_IF_ERROR(conv_params(g, pw, &p));
   if (choose_path(d, input_tensor(g, dw, 1), options) != ConvPath::kDepthwise ||
       choose_path(p, input_tensor(g, pw, 1), options) != ConvPath::kPointwise || pw.inputs[0] != dw.outputs[0])
     return node_error(pw, "cannot be fused with '" + dw.name + "' (not a fast depthwise -> 1x1 pair)");
-  out->reset(new FusedDepthwisePointwiseKernel(d, p, conv2d_fast_table(active_isa()),
-                                               reinterpret_cast<const float*>(input_tensor(g, pw, 1)->data),
-                                               std::max(options.threads, 1)));
+  if (after) {
+    IRTRACK_RETURN_IF_ERROR(conv_params(g, *after, &a));
+    if (choose_path(a, input_tensor(g, *after, 1), options) != ConvPath::kPointwise || after->inputs[0] != pw.outputs[0])
+      return node_error(*after, "cannot be fused after '" + pw.name + "' (not a fast 1x1 reading it)");
+  }
+  out->reset(new FusedDepthwisePointwiseKernel(
+      d, p, conv2d_fast_table(active_isa()), reinterpret_cast<const float*>(input_tensor(g, pw, 1)->data),
+      after ? &a : nullptr, after ? reinterpret_cast<const float*>(input_tensor(g, *after, 1)->data) : nullptr,
+      std::max(options.threads, 1)));
   return Status::Ok();
 }
 

@@ -19,6 +19,15 @@ std::vector<FusedConvPair> find_depthwise_pointwise_pairs(const Graph& g, const 
       continue;
     pairs.push_back({k, static_cast<int>(j)});
   }
+  // A 1x1 reading only a pair's 1x1 output runs in the same pass.
+  for (size_t j = 0; j < g.nodes.size(); ++j) {
+    const Node& after = g.nodes[j];
+    if (after.op != "Conv" || after.inputs.empty() || after.inputs[0] < 0) continue;
+    const int k = uses.single_use_producer(after.inputs[0]);
+    if (k < 0 || conv_node_path(g, after, options) != ConvPath::kPointwise) continue;
+    for (FusedConvPair& p : pairs)
+      if (p.pw == k && p.after < 0 && g.nodes[static_cast<size_t>(k)].outputs.size() == 1) p.after = static_cast<int>(j);
+  }
   return pairs;
 }
 
@@ -36,6 +45,13 @@ std::vector<NodeIo> fused_node_io(const Graph& g, const std::vector<FusedConvPai
                                             input_or_none(pw, 2)};
     io[static_cast<size_t>(p.dw)].outputs = pw.outputs;
     io[static_cast<size_t>(p.pw)] = NodeIo();
+    if (p.after >= 0) {
+      const Node& after = g.nodes[static_cast<size_t>(p.after)];
+      io[static_cast<size_t>(p.dw)].inputs.push_back(after.inputs[1]);
+      io[static_cast<size_t>(p.dw)].inputs.push_back(input_or_none(after, 2));
+      io[static_cast<size_t>(p.dw)].outputs = after.outputs;
+      io[static_cast<size_t>(p.after)] = NodeIo();
+    }
   }
   return io;
 }

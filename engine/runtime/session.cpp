@@ -141,13 +141,15 @@ Status Session::prepare() {
   apply_weighted_sum_io(sums, &io);
   const std::vector<FusedDfl> dfl = fuse ? find_dfl_chains(g, k) : std::vector<FusedDfl>();
   apply_dfl_io(dfl, &io);
-  std::vector<int> fused_dw(g.nodes.size(), -1);  // node -> its 1x1 partner, at depthwise nodes
+  std::vector<int> fused_dw(g.nodes.size(), -1);  // node -> its pair, at depthwise nodes
   std::vector<int> fused_sum(g.nodes.size(), -1);  // node -> its weighted sum, at the last Add
   std::vector<int> fused_dfl(g.nodes.size(), -1);  // node -> its DFL chain, at the Conv
   std::vector<char> fused_away(g.nodes.size(), 0);
-  for (const FusedConvPair& p : fused) {
-    fused_dw[static_cast<size_t>(p.dw)] = p.pw;
+  for (size_t i = 0; i < fused.size(); ++i) {
+    const FusedConvPair& p = fused[i];
+    fused_dw[static_cast<size_t>(p.dw)] = static_cast<int>(i);
     fused_away[static_cast<size_t>(p.pw)] = 1;
+    if (p.after >= 0) fused_away[static_cast<size_t>(p.after)] = 1;
   }
   for (size_t i = 0; i < sums.size(); ++i) {
     fused_sum[static_cast<size_t>(sums[i].run_at)] = static_cast<int>(i);
@@ -172,12 +174,20 @@ Status Session::prepare() {
   for (size_t node = 0; node < g.nodes.size(); ++node) {
     const Node& n = g.nodes[node];
     Step s;
-    if (fused_dw[node] >= 0)
-      IRTRACK_RETURN_IF_ERROR(create_fused_depthwise_pointwise(g, n, g.nodes[static_cast<size_t>(fused_dw[node])], k, &s.kernel));
-    else if (fused_sum[node] >= 0) s.kernel = create_weighted_sum_kernel(g, sums[static_cast<size_t>(fused_sum[node])]);
-    else if (fused_dfl[node] >= 0) s.kernel = create_dfl_kernel(g, dfl[static_cast<size_t>(fused_dfl[node])]);
-    else if (fused_away[node]) s.kernel.reset(new FusedAwayKernel());
-    else IRTRACK_RETURN_IF_ERROR(find_op(n.op)->create(g, n, k, &s.kernel));
+    if (fused_dw[node] >= 0) {
+      const FusedConvPair& p = fused[static_cast<size_t>(fused_dw[node])];
+      IRTRACK_RETURN_IF_ERROR(create_fused_depthwise_pointwise(g, n, g.nodes[static_cast<size_t>(p.pw)],
+                                                               p.after >= 0 ? &g.nodes[static_cast<size_t>(p.after)] : nullptr,
+                                                               k, &s.kernel));
+    } else if (fused_sum[node] >= 0) {
+      s.kernel = create_weighted_sum_kernel(g, sums[static_cast<size_t>(fused_sum[node])]);
+    } else if (fused_dfl[node] >= 0) {
+      s.kernel = create_dfl_kernel(g, dfl[static_cast<size_t>(fused_dfl[node])]);
+    } else if (fused_away[node]) {
+      s.kernel.reset(new FusedAwayKernel());
+    } else {
+      IRTRACK_RETURN_IF_ERROR(find_op(n.op)->create(g, n, k, &s.kernel));
+    }
     for (int32_t id : io[node].inputs) {
       TensorRef r;
       if (id >= 0) {

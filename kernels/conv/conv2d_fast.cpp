@@ -66,9 +66,15 @@ int64_t conv2d_fused_block_rows(int64_t ow, int lanes) {
   return std::max<int64_t>(1, std::min<int64_t>(8, (block + ow - 1) / ow));
 }
 
-int64_t conv2d_fused_scratch_floats(const Conv2dShape& dw, const Conv2dShape& pw, int lanes) {
-  return conv2d_fast_scratch_floats(dw, lanes) + dw.oc * conv2d_fused_block_rows(dw.ow, lanes) * dw.ow +
-         conv2d_fast_scratch_floats(pw, lanes);
+int64_t conv2d_fused_after_pixels(int lanes) { return 5 * (lanes >= 16 ? 3 : 2) * lanes; }
+
+int64_t conv2d_fused_scratch_floats(const Conv2dShape& dw, const Conv2dShape& pw, int lanes, const Conv2dShape* after) {
+  // The depthwise panel, the row buffer, the 1x1's partial-block buffer; with `after`, pw's
+  // output buffer and after's partial-block buffer (the layout depthwise_pointwise_rows uses).
+  const int64_t pair = conv2d_fast_scratch_floats(dw, lanes) + dw.oc * conv2d_fused_block_rows(dw.ow, lanes) * dw.ow +
+                       conv2d_fast_scratch_floats(pw, lanes);
+  if (!after) return pair;
+  return pair + pw.oc * conv2d_fused_after_pixels(lanes) + conv2d_fast_scratch_floats(*after, lanes);
 }
 
 }  // namespace irtrack

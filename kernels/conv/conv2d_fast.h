@@ -44,9 +44,11 @@ struct Conv2dFastTable {
   void (*depthwise_rows)(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_end, float* scratch);
   // A depthwise convolution `dw` (conv2d_is_depthwise) fused with the 1x1 `pw`
   // (conv2d_is_pointwise) that reads its output: output rows [row_begin, row_end) of pw's
-  // image n, dw's output never stored (dw.y unused). Bits as running the two one by one.
-  void (*depthwise_pointwise_rows)(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw, int64_t n, int64_t row_begin,
-                                   int64_t row_end, float* scratch);
+  // image n, dw's output never stored (dw.y unused). With `after` (non-null), a second 1x1
+  // that reads pw's output runs in the same pass and only its output is stored (pw.y unused).
+  // Bits as running the two (three) one by one.
+  void (*depthwise_pointwise_rows)(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw, const Conv2dFastArgs* after,
+                                   int64_t n, int64_t row_begin, int64_t row_end, float* scratch);
   // Direct convolution (groups 1, conv2d_oc_supported) vectorised over output channels: a
   // block of conv2d_oc_block output channels x up to 24 / 12 pixels of one row per register
   // block, each input value broadcast, weights packed by conv2d_pack_weights_oc; no panel (the
@@ -78,6 +80,10 @@ int64_t conv2d_fast_scratch_floats(const Conv2dShape& s, int lanes);
 // The fused depthwise + 1x1 pair: output rows per block (a whole number of 1x1 pixel blocks
 // where a few rows make one, so the 1x1 runs without partial blocks), and per-thread scratch.
 int64_t conv2d_fused_block_rows(int64_t ow, int lanes);
-int64_t conv2d_fused_scratch_floats(const Conv2dShape& dw, const Conv2dShape& pw, int lanes);
+// With a trailing 1x1 (`after`, or null): pw's output passes through a buffer of this many
+// pixels (5 of the 1x1's pixel blocks) per channel.
+int64_t conv2d_fused_after_pixels(int lanes);
+int64_t conv2d_fused_scratch_floats(const Conv2dShape& dw, const Conv2dShape& pw, int lanes,
+                                    const Conv2dShape* after = nullptr);
 
 }  // namespace irtrack

@@ -311,6 +311,14 @@ void pointwise_range(const Conv2dFastArgs& a, const float* x_img, int64_t x_stri
         activate(a.act, acc[j]).store_unaligned(y_img + q + j * kW);
       }
     }
+    // Then whole vectors one at a time (the general loop would compute kMr channels for one).
+    for (; q + kW <= p_end; q += kW) {
+      F acc(0.0f);
+      for (int64_t c = 0; c < s.ic; ++c)
+        acc = simd::fma_exact<Arch>(F(a.w[c * kMr]), F::load_unaligned(x_img + c * x_stride + q), acc);
+      if (a.bias) acc = acc + F(a.bias[0]);
+      activate(a.act, acc).store_unaligned(y_img + q);
+    }
   }
   for (; q < p_end; q += kBlock) {
     const int64_t count = std::min<int64_t>(kBlock, p_end - q);
@@ -720,13 +728,20 @@ void rows_oc(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t row_
 // depthwise rows of every channel into a row buffer (L2-sized), then the 1x1 over the buffer
 // straight into the output — the depthwise tensor is never written. Same per-output
 // operations as running the two kernels one after the other, so the same bits.
-void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw, int64_t n, int64_t row_begin,
-                              int64_t row_end, float* scratch) {
+//
+// With `after` (a 1x1 reading the 1x1's output, its only reader): the 1x1's output goes, a
+// few pixel blocks at a time, into a small buffer that `after` reads at once — only after's
+// output is stored (the class branch's 256 -> 1 at the end of the v11 head).
+void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw, const Conv2dFastArgs* after,
+                              int64_t n, int64_t row_begin, int64_t row_end, float* scratch) {
   const Conv2dShape& s = dw.s;
   const int64_t rows = conv2d_fused_block_rows(s.ow, kW), block = rows * s.ow, plane = s.oh * s.ow;
   float* panel = scratch;
   float* buf = panel + conv2d_fast_scratch_floats(s, kW);
   float* tail = buf + s.oc * block;
+  const int64_t span = conv2d_fused_after_pixels(kW);  // pixels per pass through `mid`
+  float* mid = tail + conv2d_fast_scratch_floats(pw.s, kW);
+  float* after_tail = mid + pw.s.oc * span;
   int64_t tap_off[16];
   depthwise_taps(dw, tap_off);
   PanelRowCache cache(s, dw.x + n * s.ic * s.ih * s.iw, dw.panel_len, panel);
@@ -753,7 +768,17 @@ void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw
       cache.start_channel(c);
       for (int64_t oy = r0; oy < r1; ++oy) depthwise_row(dw, c, oy, tap_off, &cache, buf + c * block + (oy - r0) * s.ow);
     }
-    pointwise_range(pw, buf, block, y_img + r0 * s.ow, plane, 0, (r1 - r0) * s.ow, tail);
+    const int64_t count = (r1 - r0) * s.ow;
+    if (!after) {
+      pointwise_range(pw, buf, block, y_img + r0 * s.ow, plane, 0, count, tail);
+      continue;
+    }
+    float* y_after = after->y + n * after->s.oc * plane + r0 * s.ow;
+    for (int64_t q0 = 0; q0 < count; q0 += span) {
+      const int64_t q1 = std::min(count, q0 + span);
+      pointwise_range(pw, buf + q0, block, mid, span, 0, q1 - q0, tail);
+      pointwise_range(*after, mid, span, y_after + q0, plane, 0, q1 - q0, after_tail);
+    }
   }
 }
 
@@ -763,7 +788,7 @@ const Conv2dFastTable* IRTRACK_ISA_FN(conv2d_fast_isa_table)() {
   // SSE4.2 has no fused multiply-add (xsimd emulates fma as a multiply and an add, two
   // roundings), so it could not match the reference's std::fma: that ISA runs the reference.
   if constexpr (std::is_same<Arch, xsimd::sse4_2>::value) return nullptr;
-  static const Conv2dFastTable table{IRTRACK_ISA_NAME, kMr,      kW, &rows, &pointwise, &depthwise_rows,
+  static const Conv2dFastTable table{IRTRACK_ISA_NAME, kMr, kW, &rows, &pointwise, &depthwise_rows,
                                      &depthwise_pointwise_rows, &rows_oc};
   return &table;
 }

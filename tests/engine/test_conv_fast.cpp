@@ -222,8 +222,8 @@ TEST(Conv2dFast, ActivationsOfSpecialValuesMatchTheReference) {
   EXPECT_GT(tested, 0) << "no SIMD ISA available";
 }
 
-// The fused depthwise + 1x1 pair against the two reference convolutions in a row, bit for
-// bit: widths around the vector and pixel-block sizes (row blocks with and without a partial
+// The fused depthwise + 1x1 pair (and with a second 1x1 after it) against the reference
+// convolutions in a row, bit for bit: widths around the vector and pixel-block sizes (row blocks with and without a partial
 // 1x1 block), stride 1 and 2, odd heights, channel counts off the register block, both
 // activations, with and without biases, row ranges split as threads split them.
 TEST(Conv2dFast, FusedDepthwisePointwiseEqualsTheTwoReferenceConvolutions) {
@@ -266,11 +266,40 @@ TEST(Conv2dFast, FusedDepthwisePointwiseEqualsTheTwoReferenceConvolutions) {
           std::vector<float> scratch(static_cast<size_t>(conv2d_fused_scratch_floats(dw, pw, t->lanes)), kGuard);
           for (int64_t img = 0; img < dw.n; ++img) {
             const int64_t cut = dw.oh / 2 + 1;  // not on a row-block boundary
-            t->depthwise_pointwise_rows(da, pa, img, 0, std::min(cut, dw.oh), scratch.data());
-            t->depthwise_pointwise_rows(da, pa, img, std::min(cut, dw.oh), dw.oh, scratch.data());
+            t->depthwise_pointwise_rows(da, pa, nullptr, img, 0, std::min(cut, dw.oh), scratch.data());
+            t->depthwise_pointwise_rows(da, pa, nullptr, img, std::min(cut, dw.oh), dw.oh, scratch.data());
           }
           ASSERT_EQ(0, std::memcmp(got.data(), want.data(), want.size() * sizeof(float)));
           for (size_t i = want.size(); i < got.size(); ++i) ASSERT_EQ(got[i], kGuard) << "guard " << i - want.size();
+          // A second 1x1 after it in the same pass (one output channel, as the head's class
+          // map, or several): only its output is written.
+          for (int64_t after_oc : {int64_t(1), int64_t(5)}) {
+            SCOPED_TRACE(::testing::Message() << "after, oc=" << after_oc);
+            Conv2dShape af = pw;
+            af.ic = pw.oc;
+            af.oc = after_oc;
+            const auto wa = random_vec(static_cast<size_t>(af.oc * af.ic), seed++);
+            const auto ba = random_vec(static_cast<size_t>(af.oc), seed++);
+            std::vector<float> want_after(static_cast<size_t>(af.n * af.oc * plane));
+            conv2d_reference(af, want.data(), wa.data(), bias ? ba.data() : nullptr, Activation::kNone, want_after.data(),
+                             0, af.n * af.oc);
+            const std::vector<float> packed_after = conv2d_pack_weights(af, wa.data(), t->mr);
+            std::vector<float> got_after(want_after.size() + 64, kGuard), unused(want.size(), kGuard);
+            Conv2dFastArgs aa;
+            aa.s = af; aa.w = packed_after.data(); aa.bias = bias ? ba.data() : nullptr; aa.y = got_after.data();
+            pa.y = unused.data();
+            std::vector<float> scratch_after(static_cast<size_t>(conv2d_fused_scratch_floats(dw, pw, t->lanes, &af)),
+                                             kGuard);
+            for (int64_t img = 0; img < dw.n; ++img) {
+              const int64_t cut = dw.oh / 2 + 1;
+              t->depthwise_pointwise_rows(da, pa, &aa, img, 0, std::min(cut, dw.oh), scratch_after.data());
+              t->depthwise_pointwise_rows(da, pa, &aa, img, std::min(cut, dw.oh), dw.oh, scratch_after.data());
+            }
+            ASSERT_EQ(0, std::memcmp(got_after.data(), want_after.data(), want_after.size() * sizeof(float)));
+            for (size_t i = want_after.size(); i < got_after.size(); ++i) ASSERT_EQ(got_after[i], kGuard);
+            for (float v : unused) ASSERT_EQ(v, kGuard) << "the middle 1x1's output was written";
+            pa.y = got.data();
+          }
         }
   }
   EXPECT_GT(tested, 0) << "no SIMD ISA available";

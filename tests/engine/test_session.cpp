@@ -349,7 +349,9 @@ TEST(ConvLayers, StridedLayersWithManyOutputChannelsTakeTheOutputChannelKernel) 
 // Run-time depthwise + 1x1 fusion: only a pair whose middle tensor nothing else reads (and
 // that is no graph output) fuses; the fused session gives the reference kernels' bits at 1 and
 // 2 threads, and the middle tensor takes no arena bytes.
-Graph dw_pw_graph() {
+// /cls, a 1x1 to one channel, reads /pw's output y: with y private it runs in the pair's pass
+// (conv_fusion's `after`); with y also a graph output (keep_y) it stays a node of its own.
+Graph dw_pw_graph(bool keep_y = false) {
   Graph g;
   const int32_t x = input(&g, "x", {1, 16, 9, 21});
   const int32_t wd = fconst(&g, "wd", {16, 1, 3, 3}, random_vec(16 * 9, 11));
@@ -368,7 +370,12 @@ Graph dw_pw_graph() {
   }
   node(&g, "Conv", {m, wp}, {y}, "/pw").attributes["activation"] = text("sigmoid");
   node(&g, "Conv", {m2, wp2, bp2}, {y2}, "/pw2");
-  output(&g, y, {1, 10, 9, 21});
+  const int32_t wc = fconst(&g, "wc", {1, 10, 1, 1}, random_vec(10, 18));
+  const int32_t bc = fconst(&g, "bc", {1}, random_vec(1, 19));
+  const int32_t z = activation(&g, "z");
+  node(&g, "Conv", {y, wc, bc}, {z}, "/cls");
+  output(&g, z, {1, 1, 9, 21});
+  if (keep_y) output(&g, y, {1, 10, 9, 21});
   output(&g, y2, {1, 6, 9, 21});
   output(&g, m2, {1, 16, 9, 21});  // read by /pw2 and a graph output: must stay stored
   return g;
@@ -398,7 +405,14 @@ TEST(ConvFusion, FusesOnlyPrivateDepthwisePointwisePairsAndKeepsTheBits) {
     ASSERT_EQ(1u, pairs.size());
     EXPECT_EQ("/dw", ref.graph().nodes[static_cast<size_t>(pairs[0].dw)].name);
     EXPECT_EQ("/pw", ref.graph().nodes[static_cast<size_t>(pairs[0].pw)].name);
+    ASSERT_GE(pairs[0].after, 0);
+    EXPECT_EQ("/cls", ref.graph().nodes[static_cast<size_t>(pairs[0].after)].name);
     EXPECT_TRUE(find_depthwise_pointwise_pairs(ref.graph(), KernelOptions()).empty());  // reference kernels
+    Session kept;
+    ASSERT_TRUE(kept.load_graph(dw_pw_graph(true), SessionOptions()).ok());
+    const std::vector<FusedConvPair> kept_pairs = find_depthwise_pointwise_pairs(kept.graph(), fast);
+    ASSERT_EQ(1u, kept_pairs.size());
+    EXPECT_EQ(-1, kept_pairs[0].after) << "y is a graph output: /cls must not take it over";
   }
   for (int threads : {1, 2}) {
     Session s;
@@ -413,8 +427,15 @@ TEST(ConvFusion, FusesOnlyPrivateDepthwisePointwisePairsAndKeepsTheBits) {
         ASSERT_EQ(0, std::memcmp(s.output_data(i), want[i].data(), want[i].size() * sizeof(float)))
             << "output " << i << " at " << threads << " threads, run " << run;
     }
-    // m (16 x 9 x 21 floats) has no bytes of its own any more.
+    // m (16 x 9 x 21 floats) and y (10 x 9 x 21) have no bytes of their own any more.
     EXPECT_LT(s.arena_bytes(), ref_arena);
+    for (const char* name : {"m", "y"}) {
+      int32_t id = -1;
+      for (size_t t = 0; t < s.graph().tensors.size(); ++t)
+        if (s.graph().tensors[t].name == name) id = static_cast<int32_t>(t);
+      ASSERT_GE(id, 0) << name;
+      EXPECT_EQ(-1, s.memory_plan().offset[static_cast<size_t>(id)]) << name << " was given arena bytes";
+    }
   }
 }
 

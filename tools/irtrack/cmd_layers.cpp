@@ -22,7 +22,7 @@ const char kUsage[] =
     "  one CSV row per Conv node: model name (--name, default the file's stem), node, shape,\n"
     "  activation, bias, MFLOPs (multiply-add = 2), the kernel path it runs and fused_into: for a\n"
     "  depthwise convolution the fast kernels run as one kernel with the 1x1 that reads it, that\n"
-    "  1x1's node (else empty)\n";
+    "  1x1's node; for that 1x1, the second 1x1 run in the same pass, if any (else empty)\n";
 
 const char* act_name(Activation a) {
   switch (a) {
@@ -72,10 +72,14 @@ int cmd_layers(int argc, char** argv) {
   st = conv_layers(s.graph(), k, &layers);
   if (!st.ok()) return fail(st, 1);
   const std::string model = args.get("--name", stem_of(path));
-  std::map<std::string, std::string> fused_into;  // depthwise node -> the 1x1 node it runs with
+  // depthwise node -> the 1x1 node it runs with; that 1x1 -> the second 1x1 run in its pass
+  std::map<std::string, std::string> fused_into;
   if (k.set == KernelSet::kFast)
-    for (const FusedConvPair& p : find_depthwise_pointwise_pairs(s.graph(), k))
-      fused_into[s.graph().nodes[static_cast<size_t>(p.dw)].name] = s.graph().nodes[static_cast<size_t>(p.pw)].name;
+    for (const FusedConvPair& p : find_depthwise_pointwise_pairs(s.graph(), k)) {
+      const auto name = [&](int node) { return s.graph().nodes[static_cast<size_t>(node)].name; };
+      fused_into[name(p.dw)] = name(p.pw);
+      if (p.after >= 0) fused_into[name(p.pw)] = name(p.after);
+    }
   std::printf(
       "model,node,n,ic,ih,iw,oc,oh,ow,kh,kw,stride_h,stride_w,dil_h,dil_w,pad_top,pad_left,groups,act,bias,mflop,kernel,"
       "fused_into\n");
