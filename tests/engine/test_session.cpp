@@ -241,6 +241,14 @@ TEST(Session, ShapeChainOpsFoldAndRunOnIntegers) {
   EXPECT_NE(st.message().find("node '/gather' (Gather): index 4 out of range [-4, 4)"), std::string::npos) << st.message();
 }
 
+// Loads g into s and lists its Conv layers with the paths the fast kernels choose.
+void load_and_list_fast_layers(Graph g, Session* s, std::vector<ConvLayer>* layers) {
+  ASSERT_TRUE(s->load_graph(std::move(g), SessionOptions()).ok());
+  KernelOptions fast;
+  fast.set = KernelSet::kFast;
+  ASSERT_TRUE(conv_layers(s->graph(), fast, layers).ok());
+}
+
 // `irtrack layers` / bench_kernels: every Conv node with its shape and the kernel path each
 // kernel set picks — the same choice the session's kernels make.
 TEST(ConvLayers, ListsEveryConvWithItsShapeAndPath) {
@@ -261,11 +269,10 @@ TEST(ConvLayers, ListsEveryConvWithItsShapeAndPath) {
   node(&g, "Conv", {c2, w3, b3}, {y}, "/pw");
   output(&g, y, {1, 8, 5, 6});
   Session s;
-  ASSERT_TRUE(s.load_graph(std::move(g), SessionOptions()).ok());
+  std::vector<ConvLayer> layers;
+  ASSERT_NO_FATAL_FAILURE(load_and_list_fast_layers(std::move(g), &s, &layers));
   KernelOptions fast;
   fast.set = KernelSet::kFast;
-  std::vector<ConvLayer> layers;
-  ASSERT_TRUE(conv_layers(s.graph(), fast, &layers).ok());
   ASSERT_EQ(3u, layers.size());
   EXPECT_EQ("/wide3x3", layers[0].node);
   EXPECT_EQ(32, layers[0].s.ic);
@@ -327,11 +334,8 @@ TEST(ConvLayers, StridedLayersWithManyOutputChannelsTakeTheOutputChannelKernel) 
   output(&g, y3, {1, 8, 6, 100});
   output(&g, y4, {1, 40, 6, 20});
   Session s;
-  ASSERT_TRUE(s.load_graph(std::move(g), SessionOptions()).ok());
-  KernelOptions fast;
-  fast.set = KernelSet::kFast;
   std::vector<ConvLayer> layers;
-  ASSERT_TRUE(conv_layers(s.graph(), fast, &layers).ok());
+  ASSERT_NO_FATAL_FAILURE(load_and_list_fast_layers(std::move(g), &s, &layers));
   ASSERT_EQ(4u, layers.size());
   const Conv2dFastTable* t = conv2d_fast_table(active_isa());
   const int lanes = t ? t->lanes : 0;
