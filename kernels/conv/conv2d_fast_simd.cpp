@@ -22,7 +22,7 @@ constexpr int kW = static_cast<int>(F::size);
 // registers; 4 x 2 fit the 16 of SSE/AVX2 (and NEON, conservatively).
 constexpr int kMr = kW >= 16 ? 8 : 4;
 
-inline F activate(Activation act, const F& v) { return activate_simd<Arch>(act, v); }
+[[gnu::always_inline]] inline F activate(Activation act, const F& v) { return activate_simd<Arch>(act, v); }
 
 // Bias (when there is one, as the reference adds it only then), activation, store of `count`
 // pixels (a partial block goes through a stack buffer) for `valid` output channels.

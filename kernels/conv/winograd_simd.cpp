@@ -24,7 +24,7 @@ struct SimdOps {
   static V fma(const V& a, const V& b, const V& c) { return simd::fma_exact<Arch>(a, b, c); }
   static V add(const V& a, const V& b) { return a + b; }
   static V sub(const V& a, const V& b) { return a - b; }
-  static V act(Activation a, const V& v) { return activate_simd<Arch>(a, v); }
+  [[gnu::always_inline]] static V act(Activation a, const V& v) { return activate_simd<Arch>(a, v); }
   static constexpr bool kSplit16 = simd::has_deinterleave16<Arch>();
   template <int M>
   static void split16(const float* src, float* out, int64_t stride) {

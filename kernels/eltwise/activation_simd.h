@@ -11,8 +11,11 @@
 
 namespace irtrack {
 
+// Always inlined: GCC kept it out of line in the larger kernels, and a call clobbers every
+// vector register, so the 1x1's and depthwise's accumulators were spilled around each one
+// (the depthwise 3x3 256 at 128x160 ran ~20 % faster inlined, bench_kernels).
 template <class A>
-inline xsimd::batch<float, A> activate_simd(Activation act, const xsimd::batch<float, A>& v) {
+[[gnu::always_inline]] inline xsimd::batch<float, A> activate_simd(Activation act, const xsimd::batch<float, A>& v) {
   using F = xsimd::batch<float, A>;
   switch (act) {
     case Activation::kNone: return v;

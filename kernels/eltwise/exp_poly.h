@@ -57,7 +57,7 @@ inline float exp_poly(float x) {
 namespace irtrack {
 
 template <class A>
-xsimd::batch<float, A> exp_poly(const xsimd::batch<float, A>& x) {
+[[gnu::always_inline]] inline xsimd::batch<float, A> exp_poly(const xsimd::batch<float, A>& x) {
   using namespace exp_poly_detail;
   using F = xsimd::batch<float, A>;
   const F xc = xsimd::min(xsimd::max(x, F(kLo)), F(kHi));
