@@ -55,7 +55,8 @@ irtrack_test(test_engine
   engine/test_node_graph.cpp
   engine/test_activation_fast.cpp
   engine/test_dfl_fusion.cpp
-  engine/test_winograd.cpp)
+  engine/test_winograd.cpp
+  engine/test_thread_pool.cpp)
 irtrack_test(test_framediff
   framediff/test_dynamics_rows.cpp
   framediff/test_frame_dynamics.cpp

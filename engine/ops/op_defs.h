@@ -18,5 +18,9 @@ void register_nn_ops(std::vector<OpDef>* ops);
 Status create_copy_kernel(std::unique_ptr<OpKernel>* out);
 // fn over [0, items) on the pool, or on the calling thread when `work` (elements) is small.
 void parallel_rows(ThreadPool* pool, int64_t items, int64_t work, const RangeFn& fn);
+// The same with ThreadPool::parallel_for_balanced (pieces of at least `grain` items move to
+// a thread that has finished its own): for kernels whose items do not depend on the thread or
+// on how they are grouped into calls.
+void parallel_rows_balanced(ThreadPool* pool, int64_t items, int64_t grain, int64_t work, const RangeFn& fn);
 
 }  // namespace irtrack

@@ -89,6 +89,10 @@ class ConvKernel : public OpKernel {
 
 // What the fast convolution kernels share: a slice of the session's scratch per thread, and
 // work items (image, row) split over the pool, consecutive items of one image run as one range.
+// The split is balanced (parallel_rows_balanced): an item's outputs do not depend on which
+// thread computes it or on the range it is computed in (bit-identical at any thread count,
+// tests/converter/test_golden_models.cpp), so a thread done early takes over `grain` items at
+// a time from the end of a slower one's share.
 class ScratchConvKernel : public OpKernel {
  public:
   ScratchConvKernel(size_t floats_per_thread, int threads) : per_thread_(floats_per_thread), threads_(threads) {}
@@ -98,7 +102,7 @@ class ScratchConvKernel : public OpKernel {
  protected:
   // fn(image, first, last, scratch) over [0, images * per_image).
   template <class Fn>
-  void run_ranges(ThreadPool* pool, int64_t images, int64_t per_image, int64_t flops, const Fn& fn) {
+  void run_ranges(ThreadPool* pool, int64_t images, int64_t per_image, int64_t flops, const Fn& fn, int64_t grain = 1) {
     auto body = [&](size_t b, size_t e, int thread) {
       float* scratch = scratch_ + static_cast<size_t>(thread % threads_) * per_thread_;
       for (size_t item = b; item < e;) {
@@ -108,7 +112,7 @@ class ScratchConvKernel : public OpKernel {
         item += static_cast<size_t>(last - first);
       }
     };
-    parallel_rows(pool, images * per_image, flops, body);
+    parallel_rows_balanced(pool, images * per_image, grain, flops, body);
   }
 
  private:
@@ -185,8 +189,10 @@ class WinogradConvKernel : public ScratchConvKernel {
     a.act = p_.act;
     a.y = out[0].as<float>();
     const auto rows = t_->rows_for(m_);
+    // Pieces of at least 2 tile rows: a range packs its rows' tiles into whole vectors with one
+    // spare lane per row, so single rows would leave more lanes idle.
     run_ranges(pool, p_.s.n, winograd_tile_rows(p_.s, m_), conv2d_flops(p_.s),
-               [&](int64_t img, int64_t first, int64_t last, float* scratch) { rows(a, img, first, last, scratch); });
+               [&](int64_t img, int64_t first, int64_t last, float* scratch) { rows(a, img, first, last, scratch); }, 2);
     return Status::Ok();
   }
 

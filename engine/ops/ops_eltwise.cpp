@@ -1,5 +1,6 @@
 // Elementwise ops: Add, Sub, Mul, Div (NumPy broadcasting; float32, float64, int64, int32, uint8),
 // Sigmoid, SiLU (irtrack's fused x * sigmoid(x)), Identity and Cast.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -334,5 +335,13 @@ void register_eltwise_ops(std::vector<OpDef>* ops) {
 // Shared with the other op files: a plain copy kernel (Reshape and friends).
 Status create_copy_kernel(std::unique_ptr<OpKernel>* out) { return create_copy(Graph(), Node(), KernelOptions(), out); }
 void parallel_rows(ThreadPool* pool, int64_t items, int64_t work, const RangeFn& fn) { run_split(pool, items, work, fn); }
+
+void parallel_rows_balanced(ThreadPool* pool, int64_t items, int64_t grain, int64_t work, const RangeFn& fn) {
+  if (!pool || pool->threads() == 1 || work < kParallelMin) {
+    fn(0, static_cast<size_t>(items), 0);
+    return;
+  }
+  pool->parallel_for_balanced(static_cast<size_t>(items), static_cast<size_t>(std::max<int64_t>(grain, 1)), fn);
+}
 
 }  // namespace irtrack

@@ -8,12 +8,21 @@
 // The work split is deterministic — [0, n) is cut into `threads` contiguous chunks, chunk t
 // to thread t (the caller runs chunk 0) — and kernels only split over independent outputs,
 // so results never depend on the thread count or on scheduling.
+//
+// parallel_for_balanced starts from the same chunks but lets a thread that has finished its
+// own take work from the end of another's: on this VM one of two threads often ran its even
+// half of a layer 15-35 % slower than the other (per-thread timers in a throwaway build, the
+// 2-thread hidden-256 + v11 detector; which thread changed between runs), and an even split
+// waits for the slower. Which thread runs an item then depends on timing, so it is only for
+// work whose every item's result is independent of the thread and of how the items are
+// grouped into calls (the convolution kernels' rows, pixel blocks and tile rows).
 #pragma once
 
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -45,11 +54,27 @@ class ThreadPool {
   int threads() const { return static_cast<int>(workers_.size()) + 1; }
   // fn(begin, end, thread_index) over contiguous chunks of [0, n). Blocks until done.
   void parallel_for(size_t n, RangeFn fn);
+  // Every item of [0, n) exactly once, over calls fn(begin, end, thread_index), several per
+  // thread: each thread takes pieces from the front of its chunk (a quarter of what is left,
+  // at least `grain` items), then `grain` items at a time from the back of the chunk with the
+  // most left. Blocks until done; allocates nothing.
+  void parallel_for_balanced(size_t n, size_t grain, RangeFn fn);
 
  private:
   // How long a worker waits for the next job, and the caller for the workers, spinning.
   static constexpr std::chrono::microseconds kSpin{200};
   void worker(int index);
+  void start(size_t n, const RangeFn& fn, bool balanced, size_t grain);
+  // Runs the current job's share of thread `index`: its chunk, or (balanced_) its claims.
+  void run_share(int index);
+  // Thread t's unclaimed items [begin, end) of a balanced job, packed as begin | end << 32
+  // so one compare-and-swap claims from either end; a cache line each.
+  struct alignas(64) Unclaimed {
+    std::atomic<uint64_t> range{0};
+  };
+  std::vector<Unclaimed> unclaimed_;
+  bool balanced_ = false;
+  size_t grain_ = 1;
   std::vector<std::thread> workers_;
   std::mutex mu_;
   std::condition_variable start_cv_, done_cv_;
