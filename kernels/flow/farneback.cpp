@@ -21,6 +21,11 @@ int reflect101(int i, int n) {
 }
 int clampi(int i, int n) { return i < 0 ? 0 : (i >= n ? n - 1 : i); }
 
+// Rows per piece a thread may take over from a slower one (ThreadPool::parallel_for_balanced)
+// in the steps whose rows do not depend on each other's range (pyramid, expansion, flow
+// resampling, copies): a few, since a piece restarts the two-row source cache of a resampling.
+constexpr int kBalancedGrain = 4;
+
 // Scratch rows only grow: shrinking and regrowing a vector would zero-fill it on every level.
 template <class Vector>
 void grow(Vector* v, int n) {
@@ -69,7 +74,7 @@ int FarnebackFlow::level_count(int width, int height, const FarnebackParams& p) 
 }
 
 template <class F>
-void FarnebackFlow::parallel_rows(int rows, const F& fn) {
+void FarnebackFlow::parallel_rows(int rows, const F& fn, int grain) {
   const int threads = pool_ ? pool_->threads() : 1;
   if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
   if (pool_ == nullptr || threads == 1) {
@@ -79,7 +84,8 @@ void FarnebackFlow::parallel_rows(int rows, const F& fn) {
   const auto chunk = [&](size_t b, size_t e, int t) {
     fn(static_cast<int>(b), static_cast<int>(e), scratch_[static_cast<size_t>(t)]);
   };
-  pool_->parallel_for(static_cast<size_t>(rows), chunk);
+  if (grain > 0) pool_->parallel_for_balanced(static_cast<size_t>(rows), static_cast<size_t>(grain), chunk);
+  else pool_->parallel_for(static_cast<size_t>(rows), chunk);
 }
 
 int FarnebackFlow::column_parts(int w) const {
@@ -192,7 +198,7 @@ void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane*
       r0 = row_of(sy);  // may have been evicted by the fetch of sy + 1
       t_->blend_rows(r0, r1, f, 1.0f, o, w);  // scaling by 1 keeps every value's bits
     }
-  });
+  }, kBalancedGrain);
 }
 
 void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
@@ -216,7 +222,7 @@ void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
       float* const out[5] = {r[0].row(y), r[1].row(y), r[2].row(y), r[3].row(y), r[4].row(y)};
       t_->poly_horizontal(t0, t1, t2, poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, poly_ig_, out, w);
     }
-  });
+  }, kBalancedGrain);
 }
 
 void FarnebackFlow::update_matrix_row(int y, float* const out[5], int x_begin, int x_end, int part) const {
@@ -664,7 +670,7 @@ void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot) {
       float* d = full_.row(y);
       for (int x = 0; x < W; ++x) d[x] = static_cast<float>(s[x]);
     }
-  });
+  }, kBalancedGrain);
   for (size_t li = 0; li < levels_.size(); ++li) {
     build_level_image(full_, levels_[li], &level_img_);
     poly_expand(level_img_, &level_r_[slot][5 * li]);
@@ -760,7 +766,7 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
             }
           }
         }
-      });
+      }, kBalancedGrain);
     } else if (p.use_initial_flow) {
       // Area-average the given full-resolution flow down to this level, scaled.
       const double fx = static_cast<double>(W) / w, fy = static_cast<double>(H) / h;
@@ -836,7 +842,7 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
       std::memcpy(u.row(y), pu_.row(y), static_cast<size_t>(W) * sizeof(float));
       std::memcpy(v.row(y), pv_.row(y), static_cast<size_t>(W) * sizeof(float));
     }
-  });
+  }, kBalancedGrain);
   // The next frame of this call is the previous frame of a following compute_next.
   prev_slot_ = 1 - prev_slot_;
   have_prev_ = true;

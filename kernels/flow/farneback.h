@@ -171,9 +171,12 @@ class FarnebackFlow {
   // halo's flow).
   bool use_blocks(int w, int m) const;
 
-  // fn(row_begin, row_end, scratch) over contiguous row chunks, one per thread.
+  // fn(row_begin, row_end, scratch) over contiguous row chunks, one per thread; with grain > 0
+  // balanced (ThreadPool::parallel_for_balanced: several calls per thread, pieces of at least
+  // `grain` rows moving to a thread done early) — for rows whose values do not depend on the
+  // range they are computed in.
   template <class F>
-  void parallel_rows(int rows, const F& fn);
+  void parallel_rows(int rows, const F& fn, int grain = 0);
   // The OpenCV-compatible box splits each level's columns into parts, part k on thread k
   // (see iterate_opencv_box): column_parts(w) parts of a level w wide; part k is
   // [column_part_begin(k), column_part_begin(k + 1)). Every other step splits rows: on this
