@@ -5,14 +5,10 @@
 // resident memory just before the session was created (the input already allocated), i.e.
 // what loading and running the model added.
 //   node bench/peers/ort_latency.js MODEL.onnx --threads 2 --runs 10 --shape 1,3,512,640
-// Intra-op threads as given, inter-op 1, sequential execution, all graph optimisations.
+// Session settings and input: ort_common.js.
 'use strict';
 const ort = require('onnxruntime-node');
-
-function arg(name, dflt) {
-  const i = process.argv.indexOf(name);
-  return i > 0 && i + 1 < process.argv.length ? process.argv[i + 1] : dflt;
-}
+const { arg, seededInput, sessionOptions } = require('./ort_common');
 
 async function main() {
   const model = process.argv[2];
@@ -23,15 +19,9 @@ async function main() {
   const threads = parseInt(arg('--threads', '1'), 10);
   const runs = parseInt(arg('--runs', '10'), 10);
   const shape = arg('--shape', '1,3,512,640').split(',').map(Number);
-  const n = shape.reduce((a, b) => a * b, 1);
-  const data = new Float32Array(n);
-  let s = 1;
-  for (let i = 0; i < n; ++i) { s = (s * 1103515245 + 12345) % 2147483648; data[i] = s / 2147483648; }
+  const data = seededInput(shape);
   const rss_before = process.memoryUsage().rss;
-  const session = await ort.InferenceSession.create(model, {
-    intraOpNumThreads: threads, interOpNumThreads: 1, executionMode: 'sequential',
-    graphOptimizationLevel: 'all',
-  });
+  const session = await ort.InferenceSession.create(model, sessionOptions(threads));
   const feeds = { [session.inputNames[0]]: new ort.Tensor('float32', data, shape) };
   await session.run(feeds);  // warm-up
   const times = [];

@@ -1,7 +1,7 @@
 #!/usr/bin/env node
 // ONNX Runtime's own per-node profile of one run (its profiler, enableProfiling), to set
 // beside `irtrack infer MODEL.irm --input X.npy --kernels fast --profile-nodes N`: the same
-// session settings and input as ort_latency.js, RUNS runs, then the last run's kernel time per
+// session settings and input as ort_latency.js (ort_common.js), RUNS runs, then the last run's kernel time per
 // op type and its N slowest nodes (ORT's node names: the ONNX node's output, with ORT's
 // layout suffixes such as _nchwc).
 //   node bench/peers/ort_profile.js MODEL.onnx [--threads N] [--runs N] [--nodes N] [--shape 1,3,512,640]
@@ -10,11 +10,7 @@ const fs = require('fs');
 const os = require('os');
 const path = require('path');
 const ort = require('onnxruntime-node');
-
-function arg(name, dflt) {
-  const i = process.argv.indexOf(name);
-  return i > 0 && i + 1 < process.argv.length ? process.argv[i + 1] : dflt;
-}
+const { arg, seededInput, sessionOptions } = require('./ort_common');
 
 async function main() {
   const model = process.argv[2];
@@ -26,16 +22,11 @@ async function main() {
   const runs = Math.max(1, parseInt(arg('--runs', '4'), 10));
   const top = parseInt(arg('--nodes', '30'), 10);
   const shape = arg('--shape', '1,3,512,640').split(',').map(Number);
-  const n = shape.reduce((a, b) => a * b, 1);
-  const data = new Float32Array(n);
-  let s = 1;
-  for (let i = 0; i < n; ++i) { s = (s * 1103515245 + 12345) % 2147483648; data[i] = s / 2147483648; }
+  const data = seededInput(shape);
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'ort_profile_'));
   try {
-    const session = await ort.InferenceSession.create(model, {
-      intraOpNumThreads: threads, interOpNumThreads: 1, executionMode: 'sequential',
-      graphOptimizationLevel: 'all', enableProfiling: true, profileFilePrefix: path.join(dir, 'p'),
-    });
+    const session = await ort.InferenceSession.create(model,
+      sessionOptions(threads, { enableProfiling: true, profileFilePrefix: path.join(dir, 'p') }));
     const feeds = { [session.inputNames[0]]: new ort.Tensor('float32', data, shape) };
     for (let r = 0; r < runs; ++r) await session.run(feeds);
     session.endProfiling();
