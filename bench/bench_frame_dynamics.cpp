@@ -76,8 +76,8 @@ struct FlowBench {
 };
 
 // Untimed calls before the timed ones, for a video's steady state: buffers are sized on the
-// first frame (steady state allocates nothing), and at several threads the first four frames
-// time the box's two splits in turn before the faster is kept (FarnebackFlow::BoxSplit).
+// first frame (steady state allocates nothing), and at several threads the first six frames
+// time the box's three splits in turn before the fastest is kept (FarnebackFlow::BoxSplit).
 constexpr int kWarmupCalls = 8;
 
 void BM_Farneback_irtrack(benchmark::State& state) {
@@ -91,16 +91,18 @@ BENCHMARK(BM_Farneback_irtrack)->ArgNames({"threads", "opencv_sums"})->ArgsProdu
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Two threads with each of the box's splits forced (the default, kAuto, times both and keeps
-// the faster): split 1 = column parts, 2 = pipeline.
+// the fastest): split 1 = column parts, 2 = pipeline, 3 = sweeps.
 void BM_Farneback_irtrack_split(benchmark::State& state) {
   if (!have_frames(state)) return;
   FlowBench fb(state);
-  fb.flow.set_box_split(state.range(2) == 1 ? FarnebackFlow::BoxSplit::kColumns : FarnebackFlow::BoxSplit::kPipeline);
+  const FarnebackFlow::BoxSplit splits[] = {FarnebackFlow::BoxSplit::kColumns, FarnebackFlow::BoxSplit::kPipeline,
+                                             FarnebackFlow::BoxSplit::kSweeps};
+  fb.flow.set_box_split(splits[state.range(2) - 1]);
   for (int i = 0; i < kWarmupCalls; ++i) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
   for (auto _ : state) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
   set_flow_counters(state, fb.w, fb.h);
 }
-BENCHMARK(BM_Farneback_irtrack_split)->ArgNames({"threads", "opencv_sums", "split"})->ArgsProduct({{2}, {1}, {1, 2}})
+BENCHMARK(BM_Farneback_irtrack_split)->ArgNames({"threads", "opencv_sums", "split"})->ArgsProduct({{2}, {1}, {1, 2, 3}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The tracker's use: one new frame per call, the previous frame's expansion reused.

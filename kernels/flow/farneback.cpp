@@ -342,6 +342,12 @@ void FarnebackFlow::grow_part_counters() {
   part_solved_size_ = n;
 }
 
+void FarnebackFlow::grow_sweep_counters(int iterations) {
+  if (sweep_solved_size_ >= iterations) return;
+  sweep_solved_.reset(new std::atomic<int>[static_cast<size_t>(iterations)]);
+  sweep_solved_size_ = iterations;
+}
+
 void FarnebackFlow::grow_box_scratch(Scratch* s, int w, int m) {
   // The larger sweep's ring (the pipeline's holds two batches, the column parts' one), so a
   // change of split never regrows it.
@@ -576,36 +582,94 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
   });
 }
 
+void FarnebackFlow::iterate_opencv_sweeps(int m, int winsize, int iterations) {
+  const int w = u_.w, h = u_.h, threads = pool_->threads();
+  const double scale = 1.0 / (winsize * winsize);
+  // Each iteration is iterate_opencv_box's sweep with one part (whole rows, the flow in
+  // place), and iteration s + 1 can start on a batch once iteration s has solved the rows its
+  // matrix rows read: it follows s down the image two batches behind, on another thread.
+  // Sweep s runs on thread s mod threads, with that thread's ring and vertical sums, so no
+  // matrix row and no partial sum crosses cores, only flow rows (those s + 1 reads after s
+  // wrote them). One flow serves all sweeps: sweep s writes a row after making its matrix
+  // row, which it makes after sweep s - 1 wrote that row, so each row holds iteration s - 1's
+  // flow until sweep s has read it. Every sweep's operations are the one-thread sweep's: the
+  // same bits. With 5 iterations on 2 threads one thread runs 3 sweeps, the other 2; a helper
+  // making the last sweep's matrix rows once its own were done (as iterate_opencv_pipeline's)
+  // measured no faster (4 alternating rounds of the 2-thread pair, medians 9.2-9.9 ms either
+  // way): its rows cross cores.
+  const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
+  const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
+  if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
+  grow_sweep_counters(iterations);
+  for (int i = 0; i < iterations; ++i) sweep_solved_[i].store(0, std::memory_order_relaxed);
+  const int ring_rows = 2 * m + 2 + kBoxSolveRows;
+  const auto flow_row = [&](int pl, int y) -> float* { return (pl == 0 ? u_ : v_).row(y); };
+  pool_->parallel_for(static_cast<size_t>(threads), [&](size_t tb, size_t te, int) {
+    for (size_t tt = tb; tt < te; ++tt) {
+      const int t = static_cast<int>(tt);
+      Scratch& s = scratch_[static_cast<size_t>(t)];
+      grow_box_scratch(&s, w, m);
+      const auto ring = [&](int p, int q) -> float* { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
+      double* const vsum[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
+      for (int sw = t; sw < iterations; sw += threads) {
+        for (int j = 0; j < batches; ++j) {
+          // Sweep sw - 1 has solved the batches holding this batch's new matrix rows.
+          if (sw > 0) wait_for_at_least(sweep_solved_[sw - 1], std::min(batches, last_row(j) / kBoxSolveRows + 1));
+          for (int q = last_row(j - 1) + 1; q <= last_row(j); ++q) {
+            float* const out[5] = {ring(0, q), ring(1, q), ring(2, q), ring(3, q), ring(4, q)};
+            update_matrix_row(q, out, 0, w);
+          }
+          box_batch(j, m, scale, ring, vsum, 0, w, BoxSpan{0, w, nullptr}, flow_row, s);
+          sweep_solved_[sw].store(j + 1, std::memory_order_release);
+        }
+      }
+    }
+  });
+}
+
 double FarnebackFlow::SplitTiming::estimate(int k) const {
   const int n = std::min(count[k], kSamples);
   return n == 0 ? 0.0 : *std::min_element(ms[k], ms[k] + n);
 }
 
+int FarnebackFlow::SplitTiming::fastest() const {
+  int best = -1;
+  for (int k = 0; k < kSplits; ++k)
+    if (count[k] > 0 && (best < 0 || estimate(k) < estimate(best))) best = k;
+  return std::max(best, 0);
+}
+
 FarnebackFlow::BoxSplit FarnebackFlow::choose_box_split(size_t li) const {
   if (pool_ == nullptr || pool_->threads() < 2) return BoxSplit::kColumns;  // one part: the sweep in place
   if (box_split_ != BoxSplit::kAuto) return box_split_;
-  // Both splits in turn for the first kFirst frames each (columns first; a split's first
-  // frame pays for its buffers), then the faster, with the other again every kRetry frames
-  // (1.3 s of a 25 fps video), or every 4 kRetry while it is more than 20 % slower (each try
-  // costs that much for one frame): the VM's phases change which one wins within minutes.
+  // Every split in turn for the first kFirst frames each (columns first; a split's first
+  // frame pays for its buffers), then the fastest, with one of the others (in turn) again
+  // every kRetry frames (1.3 s of a 25 fps video), or every 4 kRetry while that one is more
+  // than 20 % slower (each try costs that much for one frame): the VM's phases change which
+  // one wins within minutes.
   constexpr int kFirst = 2, kRetry = 32;
   const SplitTiming& t = split_timing_[li];
-  if (std::min(t.count[0], t.count[1]) < kFirst) return t.count[1] < t.count[0] ? BoxSplit::kPipeline : BoxSplit::kColumns;
-  const double columns = t.estimate(0), pipeline = t.estimate(1);
-  const BoxSplit faster = columns <= pipeline ? BoxSplit::kColumns : BoxSplit::kPipeline;
-  const bool far_apart = std::max(columns, pipeline) > 1.2 * std::min(columns, pipeline);
-  if (t.since_other + 1 < (far_apart ? 4 * kRetry : kRetry)) return faster;
-  return faster == BoxSplit::kColumns ? BoxSplit::kPipeline : BoxSplit::kColumns;
+  const int least = static_cast<int>(std::min_element(t.count, t.count + kSplits) - t.count);
+  if (t.count[least] < kFirst) return kSplitOrder[least];
+  const int fastest = t.fastest();
+  const int other = (fastest + 1 + t.next_other % (kSplits - 1)) % kSplits;
+  const bool far_apart = t.estimate(other) > 1.2 * t.estimate(fastest);
+  if (t.since_other + 1 < (far_apart ? 4 * kRetry : kRetry)) return kSplitOrder[fastest];
+  return kSplitOrder[other];
 }
 
 void FarnebackFlow::record_box_split(size_t li, BoxSplit used, std::chrono::steady_clock::duration took) {
   if (pool_ == nullptr || pool_->threads() < 2 || box_split_ != BoxSplit::kAuto) return;
   SplitTiming& t = split_timing_[li];
-  const int k = used == BoxSplit::kColumns ? 0 : 1;
+  const int k = static_cast<int>(std::find(kSplitOrder, kSplitOrder + kSplits, used) - kSplitOrder);
   t.ms[k][t.count[k] % SplitTiming::kSamples] = std::chrono::duration<double, std::milli>(took).count();
   ++t.count[k];
-  const bool ran_faster = t.count[1 - k] == 0 || t.estimate(k) <= t.estimate(1 - k);
-  t.since_other = ran_faster ? t.since_other + 1 : 0;
+  if (t.fastest() == k) {
+    ++t.since_other;
+  } else {
+    t.since_other = 0;
+    ++t.next_other;
+  }
 }
 
 bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
@@ -801,13 +865,19 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
     // Each iteration: matrices from the current flow, window average, solve (OpenCV's
     // UpdateMatrices + UpdateFlow, fused into one sweep).
     const bool opencv_box = !p.gaussian_window && p.opencv_box_sums;
+    // Every split's buffers before the first frame that might take it (kAuto tries each).
+    if (opencv_box && pool_ != nullptr && pool_->threads() > 1) grow_sweep_counters(p.iterations);
     const BoxSplit split = opencv_box ? choose_box_split(li) : BoxSplit::kColumns;
     split_used_[li] = split;
     const auto started = std::chrono::steady_clock::now();
-    for (int it = 0; it < p.iterations; ++it) {
-      if (opencv_box && split == BoxSplit::kPipeline) iterate_opencv_pipeline(m, p.winsize);
-      else if (opencv_box) iterate_opencv_box(m, p.winsize);
-      else iterate(m, p.gaussian_window ? 1.0f : box_scale, p.gaussian_window ? window_.data() : nullptr);
+    if (opencv_box && split == BoxSplit::kSweeps) {
+      iterate_opencv_sweeps(m, p.winsize, p.iterations);
+    } else {
+      for (int it = 0; it < p.iterations; ++it) {
+        if (opencv_box && split == BoxSplit::kPipeline) iterate_opencv_pipeline(m, p.winsize);
+        else if (opencv_box) iterate_opencv_box(m, p.winsize);
+        else iterate(m, p.gaussian_window ? 1.0f : box_scale, p.gaussian_window ? window_.data() : nullptr);
+      }
     }
     if (flow_in_blocks_) {  // each part's own columns back into the planes
       const int parts = column_parts(w);  // > 1: chunk k of parts to thread k

@@ -75,13 +75,14 @@ class FarnebackFlow {
   }
 
   // How several threads share the OpenCV-compatible box (the default window): each level's
-  // columns split into parts, one per thread; or a pipeline, one thread summing and solving
-  // while the others make the next rows' matrices. On this VM either can be the faster one, by
-  // 20-40 %, depending on the minutes (see iterate_opencv_pipeline), so by default (kAuto) each
-  // level times both and keeps the faster, trying the other again every 32 frames (128 while
-  // it is more than 20 % slower). The
-  // flow's bits never depend on the choice; forcing one is for tests and benchmarks.
-  enum class BoxSplit { kAuto, kColumns, kPipeline };
+  // columns split into parts, one per thread; a pipeline, one thread summing and solving
+  // while the others make the next rows' matrices; or whole sweeps, the level's iterations on
+  // the threads in turn, each following the one before down the rows. On this VM which one is
+  // fastest changes with the minutes (see iterate_opencv_pipeline and iterate_opencv_sweeps),
+  // so by default (kAuto) each level times all three and keeps the fastest, trying one of the
+  // others again every 32 frames (128 while it is more than 20 % slower). The flow's bits
+  // never depend on the choice; forcing one is for tests and benchmarks.
+  enum class BoxSplit { kAuto, kColumns, kPipeline, kSweeps };
   void set_box_split(BoxSplit split) { box_split_ = split; }
   // The split the last call used at pyramid level `level` (0: full resolution; kColumns at
   // one thread and for the other windows).
@@ -215,11 +216,16 @@ class FarnebackFlow {
   void iterate_opencv_box(int m, int winsize);
   // The same with the threads in a pipeline over the rows (at least 2 threads).
   void iterate_opencv_pipeline(int m, int winsize);
+  // All `iterations` of a level at once, each a whole-width sweep on one thread (sweep s on
+  // thread s mod threads), each following the one before down the rows (at least 2 threads).
+  void iterate_opencv_sweeps(int m, int winsize, int iterations);
   // A box sweep's buffers in s: the ring of matrix rows w wide (room for either sweep's
   // ring), the vertical sums, box_rows_f64's scratch, the row pointers.
   static void grow_box_scratch(Scratch* s, int w, int m);
   // part_solved_ with room for either box split at the pool's thread count.
   void grow_part_counters();
+  // sweep_solved_ with room for `iterations` sweeps.
+  void grow_sweep_counters(int iterations);
   // Batch j of either sweep, on columns [lo, hi) of the matrix rows in a ring (ring(p, q):
   // plane p of matrix row q): at j == 0 the vertical sums' start from rows 0 .. m - 1, then
   // box_rows_f64 of the batch's rows on `span`, row y's new flow into flow_row(0 or 1, y).
@@ -260,16 +266,22 @@ class FarnebackFlow {
   std::chrono::steady_clock::duration part_busy_[2] = {};
   BoxSplit box_split_ = BoxSplit::kAuto;
   // Per level, for kAuto: the last kSamples times of the level's iterations with each split
-  // ([0] columns, [1] pipeline), how many there are, and frames since the slower one ran.
+  // ([k] for kSplitOrder[k]), how many there are, frames since one other than the fastest
+  // ran, and which of the others the next try takes.
+  static constexpr int kSplits = 3;
+  static constexpr BoxSplit kSplitOrder[kSplits] = {BoxSplit::kColumns, BoxSplit::kPipeline, BoxSplit::kSweeps};
   struct SplitTiming {
     static constexpr int kSamples = 4;
-    double ms[2][kSamples] = {};
-    int count[2] = {0, 0};
+    double ms[kSplits][kSamples] = {};
+    int count[kSplits] = {};
     int since_other = 0;
+    int next_other = 0;
     // The fastest of a split's last samples: noise here only adds time (a frame that paid for
     // an allocation or that the VM descheduled; runs of them last several frames, which a
     // median of three let through).
     double estimate(int k) const;
+    // The split with the lowest estimate among those timed (0 when none is).
+    int fastest() const;
   };
   std::vector<SplitTiming> split_timing_;
   std::vector<BoxSplit> split_used_;  // per level, by the last call
@@ -280,6 +292,9 @@ class FarnebackFlow {
   // horizontal running sums handed from one part to the next (BoxSpan::run).
   std::unique_ptr<std::atomic<int>[]> part_solved_;
   int part_solved_size_ = 0;
+  // Batches each sweep of iterate_opencv_sweeps has solved.
+  std::unique_ptr<std::atomic<int>[]> sweep_solved_;
+  int sweep_solved_size_ = 0;
   std::vector<double> box_run_;
   std::vector<Level> levels_;  // [0] full resolution ... [back] coarsest
   double level_key_[6] = {-1, -1, -1, -1, -1, -1};

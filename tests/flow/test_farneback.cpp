@@ -53,6 +53,16 @@ Flow run(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, in
   return f;
 }
 
+const char* split_name(FarnebackFlow::BoxSplit split) {
+  switch (split) {
+    case FarnebackFlow::BoxSplit::kAuto: return "auto";
+    case FarnebackFlow::BoxSplit::kColumns: return "columns";
+    case FarnebackFlow::BoxSplit::kPipeline: return "pipeline";
+    case FarnebackFlow::BoxSplit::kSweeps: return "sweeps";
+  }
+  return "?";
+}
+
 TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
   // (283 wide: 2 and 4 column parts at 2 and 4 threads, with column blocks; with winsize 151
   // their halos reach past the neighbours' columns, so the parts share the planes instead.
@@ -72,11 +82,12 @@ TEST(Farneback, EveryIsaAndThreadCountGivesTheReferenceBits) {
     for (Isa isa : available_isas())
       for (int threads : {1, 2, 4}) {
         ThreadPool pool(threads);
-        for (auto split : {FarnebackFlow::BoxSplit::kColumns, FarnebackFlow::BoxSplit::kPipeline}) {
-          if (threads == 1 && split == FarnebackFlow::BoxSplit::kPipeline) continue;  // one thread has no split
+        for (auto split : {FarnebackFlow::BoxSplit::kColumns, FarnebackFlow::BoxSplit::kPipeline,
+                           FarnebackFlow::BoxSplit::kSweeps}) {
+          if (threads == 1 && split != FarnebackFlow::BoxSplit::kColumns) continue;  // one thread has no split
           const Flow got = run(a, b, c.w, c.h, p, &farneback_rows_for(isa), &pool, split);
-          ASSERT_TRUE(ref == got) << isa_name(isa) << " threads " << threads << " " << c.w << "x" << c.h
-                                  << (split == FarnebackFlow::BoxSplit::kPipeline ? " pipeline" : " columns");
+          ASSERT_TRUE(ref == got) << isa_name(isa) << " threads " << threads << " " << c.w << "x" << c.h << " "
+                                  << split_name(split);
         }
       }
   }
@@ -123,7 +134,7 @@ TEST(Farneback, StreamingAcrossThreadCountsGivesThePairsBits) {
 }
 
 // Streaming at 2 threads with the box split chosen by time (the default): the first frames
-// take the two splits in turn and later ones the faster, or the other now and then; every
+// take the three splits in turn and later ones the fastest, or another now and then; every
 // frame has the pair's bits whichever ran, at every level.
 TEST(Farneback, StreamingWhileTheBoxSplitChangesGivesThePairsBits) {
   const int w = 283, h = 150;
@@ -133,17 +144,19 @@ TEST(Farneback, StreamingWhileTheBoxSplitChangesGivesThePairsBits) {
   FarnebackFlow stream;
   stream.set_thread_pool(&two);
   ASSERT_TRUE(stream.push_frame({frames[0].data(), w, h, w}, FarnebackParams{}).ok());
-  int used[2] = {0, 0};  // frames whose full-resolution level ran column parts / the pipeline
+  int used[3] = {0, 0, 0};  // frames whose full-resolution level ran column parts / the pipeline / sweeps
   for (int t = 1; t < 10; ++t) {
     Flow got(w, h);
     ASSERT_TRUE(stream.compute_next({frames[t].data(), w, h, w}, FarnebackParams{}, {got.u.data(), w, h, w},
                                     {got.v.data(), w, h, w}).ok());
-    ++used[stream.last_box_split(0) == FarnebackFlow::BoxSplit::kPipeline ? 1 : 0];
+    const FarnebackFlow::BoxSplit split = stream.last_box_split(0);
+    ++used[split == FarnebackFlow::BoxSplit::kColumns ? 0 : split == FarnebackFlow::BoxSplit::kPipeline ? 1 : 2];
     const Flow want = run(frames[t - 1], frames[t], w, h, FarnebackParams{}, nullptr, nullptr);
     ASSERT_TRUE(want == got) << "frame " << t;
   }
   EXPECT_GE(used[0], 2);  // each split's first two frames come first
   EXPECT_GE(used[1], 2);
+  EXPECT_GE(used[2], 2);
 }
 
 TEST(Farneback, StreamingGivesTheSameBitsAsPairs) {

@@ -93,8 +93,11 @@ TEST(FarnebackAllocations, TwoThreadColumnPartsAllocateNothingWhileTheirBoundary
 TEST(FarnebackAllocations, TwoThreadPipelineAllocatesNothing) {
   expect_stream_allocates_nothing(2, FarnebackFlow::BoxSplit::kPipeline);
 }
+TEST(FarnebackAllocations, TwoThreadSweepsAllocateNothing) {
+  expect_stream_allocates_nothing(2, FarnebackFlow::BoxSplit::kSweeps);
+}
 TEST(FarnebackAllocations, TwoThreadsChoosingTheSplitAllocateNothing) {
-  // The default: each level's first frames try both splits (the chooser in solve_levels).
+  // The default: each level's first frames try every split (the chooser in solve_levels).
   expect_stream_allocates_nothing(2, FarnebackFlow::BoxSplit::kAuto);
 }
 
