@@ -206,7 +206,7 @@ int main(int argc, char** argv) {
         flow_pairs.push_back({std::string(kind) + "/threads:" + std::to_string(threads) + "/opencv_sums:" +
                                   std::to_string(sums) + "/real_time",
                               "BM_Farneback_opencv/threads:" + std::to_string(threads) + "/real_time"});
-  for (int split : {1, 2})
+  for (int split : {1, 2, 3})
     flow_pairs.push_back({"BM_Farneback_irtrack_split/threads:2/opencv_sums:1/split:" + std::to_string(split) +
                               "/real_time",
                           "BM_Farneback_opencv/threads:2/real_time"});
