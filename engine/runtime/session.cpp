@@ -168,6 +168,7 @@ Status Session::prepare() {
   if (!arena_) return Status::Error("cannot allocate the " + std::to_string(plan_.arena_bytes) + "-byte arena");
   std::memset(arena_, 0, plan_.arena_bytes);
   pool_.reset(new ThreadPool(options_.threads));
+  pool_->set_busy_timing(profiling_);
 
   steps_.clear();
   steps_.reserve(g.nodes.size());
@@ -213,6 +214,7 @@ Status Session::prepare() {
   scratch_.assign(scratch, 0.0f);
   for (Step& s : steps_) s.kernel->bind_scratch(scratch_.data());
   node_ms_.assign(steps_.size(), 0.0);
+  node_thread_ms_.assign(steps_.size() * static_cast<size_t>(options_.threads), 0.0);
   return Status::Ok();
 }
 
@@ -243,13 +245,26 @@ Status Session::set_input(size_t i, DType dtype, const std::vector<int64_t>& sha
   return Status::Ok();
 }
 
+void Session::set_profiling(bool on) {
+  profiling_ = on;
+  if (pool_) pool_->set_busy_timing(on);
+}
+
 Status Session::run() {
+  const auto ms = [](std::chrono::steady_clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
+  const int threads = pool_ ? pool_->threads() : 1;
   for (size_t k = 0; k < steps_.size(); ++k) {
     Step& s = steps_[k];
     const auto t0 = profiling_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
+    if (profiling_ && pool_) pool_->reset_busy_time();
     Status st = s.kernel->run(s.in.data(), s.in.size(), s.out.data(), s.out.size(), pool_.get());
     if (!st.ok()) return st;
-    if (profiling_) node_ms_[k] += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (profiling_) {
+      node_ms_[k] += ms(std::chrono::steady_clock::now() - t0);
+      if (pool_)
+        for (int t = 0; t < threads; ++t)
+          node_thread_ms_[k * static_cast<size_t>(threads) + static_cast<size_t>(t)] += ms(pool_->busy_time(t));
+    }
   }
   return Status::Ok();
 }

@@ -70,10 +70,17 @@ class Session {
   Status set_input(size_t i, DType dtype, const std::vector<int64_t>& shape, const void* data);
   Status run();
   // With profiling on, run() also records each node's wall time (node_ms()[i] for
-  // graph().nodes[i], accumulated over runs until reset_profile()).
-  void set_profiling(bool on) { profiling_ = on; }
+  // graph().nodes[i]) and each thread's busy time inside it (node_thread_ms(i)[t]: its share
+  // of the node's parallel work, ThreadPool::busy_time), accumulated over runs until
+  // reset_profile().
+  void set_profiling(bool on);
   const std::vector<double>& node_ms() const { return node_ms_; }
-  void reset_profile() { node_ms_.assign(node_ms_.size(), 0.0); }
+  const double* node_thread_ms(size_t node) const { return node_thread_ms_.data() + node * static_cast<size_t>(threads()); }
+  int threads() const { return options_.threads; }
+  void reset_profile() {
+    node_ms_.assign(node_ms_.size(), 0.0);
+    node_thread_ms_.assign(node_thread_ms_.size(), 0.0);
+  }
 
   // Any tensor's bytes after run(): constants always, activations only with
   // keep_intermediates (otherwise null, as their bytes are shared).
@@ -104,6 +111,7 @@ class Session {
   std::vector<float> scratch_;
   bool profiling_ = false;
   std::vector<double> node_ms_;
+  std::vector<double> node_thread_ms_;  // [node][thread]
 };
 
 }  // namespace irtrack

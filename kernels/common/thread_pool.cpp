@@ -36,7 +36,8 @@ void wait_for_at_least(const std::atomic<int>& counter, int value) {
   }
 }
 
-ThreadPool::ThreadPool(int threads) : unclaimed_(static_cast<size_t>(std::max(threads, 1))) {
+ThreadPool::ThreadPool(int threads)
+    : busy_(static_cast<size_t>(std::max(threads, 1))), unclaimed_(static_cast<size_t>(std::max(threads, 1))) {
   for (int i = 1; i < threads; ++i) workers_.emplace_back(&ThreadPool::worker, this, i);
 }
 
@@ -63,7 +64,7 @@ void ThreadPool::worker(int index) {
     }
     if (stop_.load(std::memory_order_acquire)) return;
     seen = generation_.load(std::memory_order_acquire);
-    run_share(index);
+    run_timed_share(index);
     if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
       std::lock_guard<std::mutex> lock(mu_);
       if (caller_asleep_) done_cv_.notify_one();
@@ -85,6 +86,16 @@ constexpr size_t range_begin(uint64_t r) { return static_cast<size_t>(r & 0xffff
 constexpr size_t range_end(uint64_t r) { return static_cast<size_t>(r >> 32); }
 
 }  // namespace
+
+void ThreadPool::run_timed_share(int index) {
+  if (!timing_) {
+    run_share(index);
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  run_share(index);
+  busy_[static_cast<size_t>(index)].total += std::chrono::steady_clock::now() - t0;
+}
 
 void ThreadPool::run_share(int index) {
   if (!balanced_) {
@@ -136,7 +147,10 @@ void ThreadPool::parallel_for_balanced(size_t n, size_t grain, RangeFn fn) {
 
 void ThreadPool::start(size_t n, const RangeFn& fn, bool balanced, size_t grain) {
   if (workers_.empty() || n < 2) {
-    if (n > 0) fn(0, n, 0);
+    if (n == 0) return;
+    const auto t0 = timing_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
+    fn(0, n, 0);
+    if (timing_) busy_[0].total += std::chrono::steady_clock::now() - t0;
     return;
   }
   job_ = &fn;
@@ -158,7 +172,7 @@ void ThreadPool::start(size_t n, const RangeFn& fn, bool balanced, size_t grain)
     wake = sleepers_ > 0;
   }
   if (wake) start_cv_.notify_all();
-  run_share(0);
+  run_timed_share(0);
   const auto all_done = [&] { return pending_.load(std::memory_order_acquire) == 0; };
   if (spin_until(all_done, kSpin)) return;
   std::unique_lock<std::mutex> lock(mu_);

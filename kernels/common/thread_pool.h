@@ -60,6 +60,15 @@ class ThreadPool {
   // most left. Blocks until done; allocates nothing.
   void parallel_for_balanced(size_t n, size_t grain, RangeFn fn);
 
+  // Busy time per thread, for profiles: with timing on, each thread adds the wall time of its
+  // share of every job (its fn calls, and any waiting inside them) to busy_time(thread). Set
+  // between jobs; read between jobs (a job's times are complete when its call returns).
+  void set_busy_timing(bool on) { timing_ = on; }
+  std::chrono::steady_clock::duration busy_time(int thread) const { return busy_[static_cast<size_t>(thread)].total; }
+  void reset_busy_time() {
+    for (Busy& b : busy_) b.total = std::chrono::steady_clock::duration{0};
+  }
+
  private:
   // How long a worker waits for the next job, and the caller for the workers, spinning.
   static constexpr std::chrono::microseconds kSpin{200};
@@ -67,6 +76,13 @@ class ThreadPool {
   void start(size_t n, const RangeFn& fn, bool balanced, size_t grain);
   // Runs the current job's share of thread `index`: its chunk, or (balanced_) its claims.
   void run_share(int index);
+  // run_share, timed into busy_[index] when timing_ is on.
+  void run_timed_share(int index);
+  struct alignas(64) Busy {  // one cache line per thread: each writes only its own
+    std::chrono::steady_clock::duration total{0};
+  };
+  std::vector<Busy> busy_;
+  bool timing_ = false;
   // Thread t's unclaimed items [begin, end) of a balanced job, packed as begin | end << 32
   // so one compare-and-swap claims from either end; a cache line each.
   struct alignas(64) Unclaimed {

@@ -62,6 +62,33 @@ std::vector<float> run(Graph g, int threads, const std::vector<float>& x, Sessio
   return y;
 }
 
+// The profile at several threads: per node, each thread's busy time lies within the node's
+// wall time, the workers did some of the work, and the outputs keep their bits.
+TEST(Session, ProfileSplitsEachNodesTimeByThread) {
+  const auto x = random_vec(4 * 12 * 10, 9);
+  const std::vector<float> want = run(conv_graph(), 1, x);
+  Session s;
+  SessionOptions o;
+  o.threads = 3;
+  ASSERT_TRUE(s.load_graph(conv_graph(), o).ok());
+  ASSERT_TRUE(s.set_input(0, DType::kFloat32, {1, 4, 12, 10}, x.data()).ok());
+  s.set_profiling(true);
+  for (int r = 0; r < 3; ++r) ASSERT_TRUE(s.run().ok());
+  ASSERT_EQ(0, std::memcmp(s.output_data(0), want.data(), want.size() * 4));
+  ASSERT_EQ(s.threads(), 3);
+  double workers = 0;
+  for (size_t k = 0; k < s.graph().nodes.size(); ++k)
+    for (int t = 0; t < 3; ++t) {
+      const double busy = s.node_thread_ms(k)[t];
+      EXPECT_GE(busy, 0.0);
+      EXPECT_LE(busy, s.node_ms()[k] + 1e-6) << "node " << k << " thread " << t;
+      if (t > 0) workers += busy;
+    }
+  EXPECT_GT(workers, 0.0);
+  s.reset_profile();
+  for (size_t k = 0; k < s.graph().nodes.size(); ++k) EXPECT_EQ(s.node_thread_ms(k)[1], 0.0);
+}
+
 TEST(Session, RunsAConvGraphAndIsBitIdenticalAcrossThreadsAndRuns) {
   const auto x = random_vec(4 * 12 * 10, 9);
   Session s;

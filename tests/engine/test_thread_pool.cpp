@@ -84,5 +84,36 @@ TEST(ThreadPool, BalancedMovesItemsOfASlowThreadToAFastOne) {
   for (size_t k = 0; k < n; ++k) EXPECT_EQ(again.thread[k].load(), k < n / 2 ? 0 : 1);
 }
 
+// Busy time: each thread's share of a job, timed only while timing is on. Item 0 (thread 0's
+// chunk) sleeps 2 ms and item 1 (thread 1's) 30 ms, so each thread's time covers its own
+// sleep and thread 0's stays below thread 1's; a job while timing is off adds nothing, and
+// a reset clears both.
+TEST(ThreadPool, BusyTimeIsEachThreadsShareWhileTimingIsOn) {
+  using std::chrono::milliseconds;
+  ThreadPool pool(2);
+  const auto job = [&](size_t b, size_t e, int) {
+    for (size_t i = b; i < e; ++i) std::this_thread::sleep_for(milliseconds(i == 0 ? 2 : 30));
+  };
+  pool.parallel_for(2, job);
+  EXPECT_EQ(pool.busy_time(0).count(), 0);
+  EXPECT_EQ(pool.busy_time(1).count(), 0);
+  pool.set_busy_timing(true);
+  pool.parallel_for(2, job);
+  EXPECT_GE(pool.busy_time(0), milliseconds(2));
+  EXPECT_GE(pool.busy_time(1), milliseconds(30));
+  EXPECT_LT(pool.busy_time(0), pool.busy_time(1));
+  const auto after_one = pool.busy_time(1);
+  pool.parallel_for_balanced(2, 1, job);  // adds to the totals
+  EXPECT_GE(pool.busy_time(0) + pool.busy_time(1), after_one + milliseconds(32));
+  pool.parallel_for(1, job);  // one item: run by the caller, thread 0
+  EXPECT_GE(pool.busy_time(0), milliseconds(4));
+  pool.reset_busy_time();
+  EXPECT_EQ(pool.busy_time(0).count(), 0);
+  EXPECT_EQ(pool.busy_time(1).count(), 0);
+  pool.set_busy_timing(false);
+  pool.parallel_for(2, job);
+  EXPECT_EQ(pool.busy_time(1).count(), 0);
+}
+
 }  // namespace
 }  // namespace irtrack

@@ -19,6 +19,41 @@
 namespace irtrack::cli {
 namespace {
 
+// Each thread's busy time per run (its shares of the nodes' parallel work) and the imbalance:
+// per node, the busiest thread's time minus the threads' mean, which is how much sooner the
+// node would end with its work spread evenly; summed, and the nodes with the most.
+void print_thread_balance(const Session& s, double runs, size_t top) {
+  const int threads = s.threads();
+  const size_t nodes = s.graph().nodes.size();
+  std::vector<double> busy(static_cast<size_t>(threads), 0.0);
+  std::vector<std::pair<double, size_t>> imbalance;
+  double total_imbalance = 0;
+  for (size_t k = 0; k < nodes; ++k) {
+    const double* t = s.node_thread_ms(k);
+    double most = 0, sum = 0;
+    for (int i = 0; i < threads; ++i) {
+      busy[static_cast<size_t>(i)] += t[i];
+      most = std::max(most, t[i]);
+      sum += t[i];
+    }
+    const double over = most - sum / threads;
+    total_imbalance += over;
+    imbalance.emplace_back(over, k);
+  }
+  std::printf("threads (ms per run busy in parallel work):");
+  for (int i = 0; i < threads; ++i) std::printf(" %d: %.3f", i, busy[static_cast<size_t>(i)] / runs);
+  std::printf("\nimbalance (per node, busiest thread minus the mean, summed): %.3f ms per run\n", total_imbalance / runs);
+  std::sort(imbalance.rbegin(), imbalance.rend());
+  std::printf("most imbalanced nodes (ms per run: imbalance, then each thread's busy time):\n");
+  for (size_t r = 0; r < std::min(top, imbalance.size()); ++r) {
+    const size_t k = imbalance[r].second;
+    const Node& n = s.graph().nodes[k];
+    std::printf("  %8.3f ", imbalance[r].first / runs);
+    for (int i = 0; i < threads; ++i) std::printf(" %8.3f", s.node_thread_ms(k)[i] / runs);
+    std::printf("  %-10s %s\n", n.op.c_str(), n.name.c_str());
+  }
+}
+
 bool npy_dtype_of(DType d, NpyDtype* out) {
   switch (d) {
     case DType::kFloat32: *out = NpyDtype::kFloat32; return true;
@@ -75,7 +110,9 @@ int cmd_infer(int argc, char** argv) {
                  "  --repeat N runs N more times after the first and prints min / median ms of run()\n"
                  "  --profile prints the time per op type over the repeats (or the one run) and the 12\n"
                  "  slowest nodes (--profile-nodes N: the N slowest; a fused group shows under the node that\n"
-                 "  runs it: the depthwise of a depthwise + 1x1 pair, the last Add of an ASFF sum, the DFL Conv)\n"
+                 "  runs it: the depthwise of a depthwise + 1x1 pair, the last Add of an ASFF sum, the DFL Conv);\n"
+                 "  with --threads N > 1 also each thread's busy time and the imbalance (per node, the busiest\n"
+                 "  thread's time minus the mean, summed; and the N most imbalanced nodes)\n"
                  "  --kernels fast: SIMD kernels where they exist (convolution, softmax, MatMul, max pooling),\n"
                  "  bit-identical to the reference, except Winograd for wide 3x3 stride-1 convolutions (other\n"
                  "  bits, within tolerance); --no-winograd keeps every fast kernel bit-identical\n"
@@ -206,6 +243,7 @@ int cmd_infer(int argc, char** argv) {
       }
       std::printf("  %8.3f  %-10s %s%s\n", s.node_ms()[order[r]] / runs, n.op.c_str(), n.name.c_str(), shapes.c_str());
     }
+    if (s.threads() > 1) print_thread_balance(s, runs, static_cast<size_t>(profile_nodes));
   }
   if (!times.empty()) {
     std::sort(times.begin(), times.end());
