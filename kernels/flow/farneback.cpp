@@ -84,8 +84,16 @@ void FarnebackFlow::parallel_rows(int rows, const F& fn, int grain) {
   const auto chunk = [&](size_t b, size_t e, int t) {
     fn(static_cast<int>(b), static_cast<int>(e), scratch_[static_cast<size_t>(t)]);
   };
-  if (grain > 0) pool_->parallel_for_balanced(static_cast<size_t>(rows), static_cast<size_t>(grain), chunk);
-  else pool_->parallel_for(static_cast<size_t>(rows), chunk);
+  if (grain > 0) {
+    // Which thread runs which rows depends on timing here, so every thread's scratch is
+    // sized first (fn grows it before its row loop, so an empty range does just that): a
+    // thread that ran none of a step in a stream's first frame must not allocate in a later
+    // one (the allocation tests failed so under load).
+    for (int t = 0; t < threads; ++t) fn(0, 0, scratch_[static_cast<size_t>(t)]);
+    pool_->parallel_for_balanced(static_cast<size_t>(rows), static_cast<size_t>(grain), chunk);
+  } else {
+    pool_->parallel_for(static_cast<size_t>(rows), chunk);
+  }
 }
 
 int FarnebackFlow::column_parts(int w) const {
