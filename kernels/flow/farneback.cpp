@@ -601,10 +601,11 @@ void FarnebackFlow::iterate_opencv_sweeps(int m, int winsize, int iterations) {
   // wrote them). One flow serves all sweeps: sweep s writes a row after making its matrix
   // row, which it makes after sweep s - 1 wrote that row, so each row holds iteration s - 1's
   // flow until sweep s has read it. Every sweep's operations are the one-thread sweep's: the
-  // same bits. With 5 iterations on 2 threads one thread runs 3 sweeps, the other 2; a helper
-  // making the last sweep's matrix rows once its own were done (as iterate_opencv_pipeline's)
-  // measured no faster (4 alternating rounds of the 2-thread pair, medians 9.2-9.9 ms either
-  // way): its rows cross cores.
+  // same bits. With 5 iterations on 2 threads one thread runs 3 sweeps, the other 2 (the pair
+  // took as long with 5 iterations as with 6). Two ways to give the second thread part of the
+  // last sweep measured no faster (README, fifteenth session): making its matrix rows ahead of
+  // it (as iterate_opencv_pipeline's helpers; those rows cross cores), or taking over its right
+  // half of the columns from the batch it arrives at (slower).
   const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
   const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
   if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
