@@ -105,6 +105,22 @@ void BM_Farneback_irtrack_split(benchmark::State& state) {
 BENCHMARK(BM_Farneback_irtrack_split)->ArgNames({"threads", "opencv_sums", "split"})->ArgsProduct({{2}, {1}, {1, 2, 3}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The pair at 1 to 6 iterations (the paper's 5), the sweeps forced at 2 threads: how the
+// iterations share the threads. With whole sweeps one thread runs every other iteration, so an
+// odd count leaves one thread idle for the last sweep of each level: at 2 threads each odd
+// iteration adds about twice the time of an even one.
+void BM_Farneback_irtrack_iterations(benchmark::State& state) {
+  if (!have_frames(state)) return;
+  FlowBench fb(state);
+  fb.params.iterations = static_cast<int>(state.range(2));
+  if (state.range(0) > 1) fb.flow.set_box_split(FarnebackFlow::BoxSplit::kSweeps);
+  for (int i = 0; i < kWarmupCalls; ++i) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
+  for (auto _ : state) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
+  set_flow_counters(state, fb.w, fb.h);
+}
+BENCHMARK(BM_Farneback_irtrack_iterations)->ArgNames({"threads", "opencv_sums", "iterations"})
+    ->ArgsProduct({{1, 2}, {1}, {1, 2, 3, 4, 5, 6}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The tracker's use: one new frame per call, the previous frame's expansion reused.
 void BM_Farneback_irtrack_streaming(benchmark::State& state) {
   if (!have_frames(state)) return;
