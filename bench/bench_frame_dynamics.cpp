@@ -90,8 +90,8 @@ void BM_Farneback_irtrack(benchmark::State& state) {
 BENCHMARK(BM_Farneback_irtrack)->ArgNames({"threads", "opencv_sums"})->ArgsProduct({{1, 2}, {1, 0}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Two threads with each of the box's splits forced (the default, kAuto, times both and keeps
-// the fastest): split 1 = column parts, 2 = pipeline, 3 = sweeps.
+// Two threads with each of the box's splits forced (the default, kAuto, times all three and
+// keeps the fastest): split 1 = column parts, 2 = pipeline, 3 = sweeps.
 void BM_Farneback_irtrack_split(benchmark::State& state) {
   if (!have_frames(state)) return;
   FlowBench fb(state);

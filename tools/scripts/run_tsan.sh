@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # ThreadSanitizer over the code that shares work between threads: the thread pool (even and
 # balanced splits, busy timing), the flow's three box splits with their hand-offs
-# (wait_for_at_least), and a session run and profiled at several thread counts. Builds the core (no OpenCV / ONNX) with
-# -fsanitize=thread into build-tsan/ and runs those tests; any report fails the run.
+# (wait_for_at_least), and a session run and profiled at several thread counts. Builds the
+# core (no OpenCV / ONNX) with -fsanitize=thread into build-tsan/ and runs those tests; any
+# report fails the run.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIRTRACK_WITH_OPENCV=OFF \
