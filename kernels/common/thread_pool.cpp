@@ -64,7 +64,7 @@ void ThreadPool::worker(int index) {
     }
     if (stop_.load(std::memory_order_acquire)) return;
     seen = generation_.load(std::memory_order_acquire);
-    run_timed_share(index);
+    timed(index, [&] { run_share(index); });
     if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
       std::lock_guard<std::mutex> lock(mu_);
       if (caller_asleep_) done_cv_.notify_one();
@@ -78,7 +78,8 @@ namespace {
 // last piece in flight is what a faster one cannot take over. A quarter left 1.0-1.6 ms of the
 // 2-thread hidden-256 + v11 detector's convolution time to imbalance (slower thread's busy time
 // minus the mean, summed over layers) against 1.7-2.4 ms with a half and 4.2-5.8 ms with the
-// even split (three runs each, throwaway per-call timers); an eighth was no better.
+// even split (three runs each, throwaway per-call timers; `irtrack infer --threads 2 --profile`
+// now reports this imbalance); an eighth was no better.
 constexpr size_t kOwnShare = 4;
 
 constexpr uint64_t pack_range(uint64_t begin, uint64_t end) { return begin | end << 32; }
@@ -86,16 +87,6 @@ constexpr size_t range_begin(uint64_t r) { return static_cast<size_t>(r & 0xffff
 constexpr size_t range_end(uint64_t r) { return static_cast<size_t>(r >> 32); }
 
 }  // namespace
-
-void ThreadPool::run_timed_share(int index) {
-  if (!timing_) {
-    run_share(index);
-    return;
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  run_share(index);
-  busy_[static_cast<size_t>(index)].total += std::chrono::steady_clock::now() - t0;
-}
 
 void ThreadPool::run_share(int index) {
   if (!balanced_) {
@@ -147,10 +138,7 @@ void ThreadPool::parallel_for_balanced(size_t n, size_t grain, RangeFn fn) {
 
 void ThreadPool::start(size_t n, const RangeFn& fn, bool balanced, size_t grain) {
   if (workers_.empty() || n < 2) {
-    if (n == 0) return;
-    const auto t0 = timing_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
-    fn(0, n, 0);
-    if (timing_) busy_[0].total += std::chrono::steady_clock::now() - t0;
+    if (n > 0) timed(0, [&] { fn(0, n, 0); });
     return;
   }
   job_ = &fn;
@@ -172,7 +160,7 @@ void ThreadPool::start(size_t n, const RangeFn& fn, bool balanced, size_t grain)
     wake = sleepers_ > 0;
   }
   if (wake) start_cv_.notify_all();
-  run_timed_share(0);
+  timed(0, [&] { run_share(0); });
   const auto all_done = [&] { return pending_.load(std::memory_order_acquire) == 0; };
   if (spin_until(all_done, kSpin)) return;
   std::unique_lock<std::mutex> lock(mu_);

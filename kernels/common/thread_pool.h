@@ -76,8 +76,17 @@ class ThreadPool {
   void start(size_t n, const RangeFn& fn, bool balanced, size_t grain);
   // Runs the current job's share of thread `index`: its chunk, or (balanced_) its claims.
   void run_share(int index);
-  // run_share, timed into busy_[index] when timing_ is on.
-  void run_timed_share(int index);
+  // f(), its wall time added to busy_[index] when timing_ is on.
+  template <class F>
+  void timed(int index, const F& f) {
+    if (!timing_) {
+      f();
+      return;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    busy_[static_cast<size_t>(index)].total += std::chrono::steady_clock::now() - t0;
+  }
   struct alignas(64) Busy {  // one cache line per thread: each writes only its own
     std::chrono::steady_clock::duration total{0};
   };

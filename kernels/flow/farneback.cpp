@@ -26,6 +26,11 @@ int clampi(int i, int n) { return i < 0 ? 0 : (i >= n ? n - 1 : i); }
 // resampling, copies): a few, since a piece restarts the two-row source cache of a resampling.
 constexpr int kBalancedGrain = 4;
 
+// The OpenCV-compatible box sweeps solve kBoxSolveRows rows per batch: the batches of h rows,
+// and the last matrix row batch j's window reads (-1 before the first batch).
+int box_batches(int h) { return (h + kBoxSolveRows - 1) / kBoxSolveRows; }
+int box_last_row(int j, int h, int m) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); }
+
 // Scratch rows only grow: shrinking and regrowing a vector would zero-fill it on every level.
 template <class Vector>
 void grow(Vector* v, int n) {
@@ -282,7 +287,7 @@ void FarnebackFlow::iterate(int m, float scale, const float* kernel) {
     float* ext[5];
     for (int p = 0; p < 5; ++p) ext[p] = s.ext[p].data() + m;
     int next_row = -1;  // next matrix row (image row index) to compute into the ring
-    auto ring_row = [&](int p, int q) { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
+    auto ring_row = [&](int p, int q) { return s.ring_row(p, q, ring_rows, w); };
     // Makes matrix rows up to clampi(up_to) available (rows are requested in order).
     auto ensure = [&](int up_to) {
       const int last = clampi(up_to, h);
@@ -419,8 +424,8 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
   // matrix row reads only its own flow row (2.6 MB less to keep in cache at 640x512).
   const int parts = column_parts(w);
   const bool blocks = use_blocks(w, m);
-  const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
-  const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
+  const int batches = box_batches(h);
+  const auto last_row = [&](int j) { return box_last_row(j, h, m); };
   if (static_cast<int>(scratch_.size()) < parts) scratch_.resize(static_cast<size_t>(parts));
   if (parts > 1) {
     grow_part_counters();
@@ -473,8 +478,9 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
     }
     Scratch& s = scratch_[static_cast<size_t>(k)];
     grow_box_scratch(&s, w, m);
-    const auto ring = [&](int p, int q) -> float* { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
-    double* const vsum[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
+    const auto ring = [&](int p, int q) { return s.ring_row(p, q, ring_rows, w); };
+    const std::array<double*, 5> vsum_rows = s.vsum_rows();
+    double* const* vsum = vsum_rows.data();
     const auto flow_row = [&](int pl, int y) -> float* {
       if (blocks) return next_flow->row(pl, y);
       if (parts > 1) return (pl == 0 ? nu_ : nv_).row(y);
@@ -544,14 +550,15 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
   // in minutes when one CPU read the other's writes at 107-109 GB/s (a throwaway probe like
   // bench_memory's BM_ReadWrittenBy), and at 11.2-15.1 against 9.1-11.1 ms when it read them
   // at 31-41 GB/s (its own at 64-112).
-  const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
-  const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
+  const int batches = box_batches(h);
+  const auto last_row = [&](int j) { return box_last_row(j, h, m); };
   if (scratch_.empty()) scratch_.resize(1);
   Scratch& s = scratch_[0];
   const int ring_rows = 2 * m + 2 + 2 * kBoxSolveRows;
   grow_box_scratch(&s, w, m);
-  const auto ring = [&](int p, int q) -> float* { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
-  double* const vsum[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
+  const auto ring = [&](int p, int q) { return s.ring_row(p, q, ring_rows, w); };
+  const std::array<double*, 5> vsum_rows = s.vsum_rows();
+  double* const* vsum = vsum_rows.data();
   const auto make_rows = [&](int q0, int q1) {
     for (int q = q0; q < q1; ++q) {
       float* const out[5] = {ring(0, q), ring(1, q), ring(2, q), ring(3, q), ring(4, q)};
@@ -606,8 +613,8 @@ void FarnebackFlow::iterate_opencv_sweeps(int m, int winsize, int iterations) {
   // last sweep measured no faster (README, fifteenth session): making its matrix rows ahead of
   // it (as iterate_opencv_pipeline's helpers; those rows cross cores), or taking over its right
   // half of the columns from the batch it arrives at (slower).
-  const int batches = (h + kBoxSolveRows - 1) / kBoxSolveRows;
-  const auto last_row = [&](int j) { return j < 0 ? -1 : std::min(h - 1, j * kBoxSolveRows + kBoxSolveRows - 1 + m); };
+  const int batches = box_batches(h);
+  const auto last_row = [&](int j) { return box_last_row(j, h, m); };
   if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
   grow_sweep_counters(iterations);
   for (int i = 0; i < iterations; ++i) sweep_solved_[i].store(0, std::memory_order_relaxed);
@@ -618,8 +625,9 @@ void FarnebackFlow::iterate_opencv_sweeps(int m, int winsize, int iterations) {
       const int t = static_cast<int>(tt);
       Scratch& s = scratch_[static_cast<size_t>(t)];
       grow_box_scratch(&s, w, m);
-      const auto ring = [&](int p, int q) -> float* { return s.ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w; };
-      double* const vsum[5] = {s.vsum[0].data(), s.vsum[1].data(), s.vsum[2].data(), s.vsum[3].data(), s.vsum[4].data()};
+      const auto ring = [&](int p, int q) { return s.ring_row(p, q, ring_rows, w); };
+      const std::array<double*, 5> vsum_rows = s.vsum_rows();
+      double* const* vsum = vsum_rows.data();
       for (int sw = t; sw < iterations; sw += threads) {
         for (int j = 0; j < batches; ++j) {
           // Sweep sw - 1 has solved the batches holding this batch's new matrix rows.

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <memory>
@@ -120,6 +121,13 @@ class FarnebackFlow {
     AlignedVector<double> vsum[5];      // running vertical sums of the OpenCV-compatible box
     AlignedVector<double> box_scratch;  // box_rows_f64's transposed columns
     std::vector<const float*> ptrs;
+    // Plane p's slot for matrix row q in a ring of ring_rows rows of w floats.
+    float* ring_row(int p, int q, int ring_rows, int w) {
+      return ring[p].data() + static_cast<ptrdiff_t>(q % ring_rows) * w;
+    }
+    std::array<double*, 5> vsum_rows() {
+      return {vsum[0].data(), vsum[1].data(), vsum[2].data(), vsum[3].data(), vsum[4].data()};
+    }
   };
 
   // Columns [x0, x1) of `planes` planes of h rows stored apart: rows of `stride` floats (a
