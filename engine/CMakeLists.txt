@@ -21,6 +21,7 @@ add_library(irtrack_engine STATIC
   runtime/asff_fusion.cpp
   runtime/dfl_fusion.cpp
   runtime/conv_fusion.cpp
+  runtime/residual_fusion.cpp
   runtime/memory_plan.cpp
   runtime/session.cpp
 )

@@ -46,4 +46,10 @@ ConvPath conv_node_path(const Graph& g, const Node& n, const KernelOptions& opti
 Status create_fused_depthwise_pointwise(const Graph& g, const Node& dw, const Node& pw, const Node* after,
                                         const KernelOptions& options, std::unique_ptr<OpKernel>* out);
 
+// Conv `conv` on its fast path with the residual Add after it fused in (residual_fusion.h):
+// inputs x, weights, bias (or none), the residual; output the Add's. residual_first: the
+// residual is the Add's input 0. An error for a Conv on the reference path.
+Status create_conv_residual_add(const Graph& g, const Node& conv, bool residual_first, const KernelOptions& options,
+                                std::unique_ptr<OpKernel>* out);
+
 }  // namespace irtrack

@@ -10,6 +10,7 @@
 #include "kernels/conv/conv2d_fast.h"
 #include "kernels/conv/conv2d_reference.h"
 #include "kernels/conv/winograd.h"
+#include "kernels/eltwise/binary_fast.h"
 
 namespace irtrack {
 namespace {
@@ -98,8 +99,34 @@ class ScratchConvKernel : public OpKernel {
   ScratchConvKernel(size_t floats_per_thread, int threads) : per_thread_(floats_per_thread), threads_(threads) {}
   size_t scratch_floats() const override { return per_thread_ * static_cast<size_t>(threads_); }
   void bind_scratch(float* scratch) override { scratch_ = scratch; }
+  // A residual Add fused in (residual_fusion.h): the step's input 3 is the Add's other
+  // operand, the output is the Add's; residual_first: it is the Add's input 0.
+  void fuse_residual(bool residual_first) {
+    residual_ = true;
+    residual_first_ = residual_first;
+  }
 
  protected:
+  // The fused residual Add over pixels [p0, p1) of every plane of image `img` of y (channels
+  // planes of `plane` floats), just written by this work item: one IEEE addition per element,
+  // with the Add's operands in its order (so even NaN payloads are the Add's). A no-op unless
+  // fused and the step was given the residual.
+  void add_residual(const TensorRef* in, size_t n_in, float* y, int64_t img, int64_t channels, int64_t plane, int64_t p0,
+                    int64_t p1) const {
+    if (!residual_ || n_in < 4 || !in[3].data || p1 <= p0) return;
+    const float* r = in[3].as<const float>();
+    const BinaryFastTable* t = binary_fast_table(active_isa());
+    for (int64_t c = img * channels; c < (img + 1) * channels; ++c) {
+      float* yc = y + c * plane + p0;
+      const float* rc = r + c * plane + p0;
+      const int64_t n = p1 - p0;
+      const float* a = residual_first_ ? rc : yc;
+      const float* b = residual_first_ ? yc : rc;
+      if (t && t->row_f32(BinaryOp::kAdd, n, a, 1, b, 1, yc)) continue;
+      for (int64_t i = 0; i < n; ++i) yc[i] = a[i] + b[i];
+    }
+  }
+
   // fn(image, first, last, scratch) over [0, images * per_image).
   template <class Fn>
   void run_ranges(ThreadPool* pool, int64_t images, int64_t per_image, int64_t flops, const Fn& fn, int64_t grain = 1) {
@@ -119,6 +146,7 @@ class ScratchConvKernel : public OpKernel {
   size_t per_thread_;
   int threads_;
   float* scratch_ = nullptr;
+  bool residual_ = false, residual_first_ = false;
 };
 
 // The SIMD kernels (kernels/conv/conv2d_fast.h), bit-identical to ConvKernel: weights packed
@@ -150,10 +178,16 @@ class FastConvKernel : public ScratchConvKernel {
     const int64_t plane = p_.s.oh * p_.s.ow;
     // Items are (image, row), or (image, pixel block) for 1x1.
     run_ranges(pool, p_.s.n, per_image, conv2d_flops(p_.s), [&](int64_t img, int64_t first, int64_t last, float* scratch) {
-      if (pointwise_) t_->pointwise(a, img, first * kPixelBlock, std::min(last * kPixelBlock, plane), scratch);
-      else if (depthwise_) t_->depthwise_rows(a, img, first, last, scratch);
+      if (pointwise_) {
+        const int64_t p0 = first * kPixelBlock, p1 = std::min(last * kPixelBlock, plane);
+        t_->pointwise(a, img, p0, p1, scratch);
+        add_residual(in, n_in, a.y, img, p_.s.oc, plane, p0, p1);
+        return;
+      }
+      if (depthwise_) t_->depthwise_rows(a, img, first, last, scratch);
       else if (oc_vectors_) t_->rows_oc(a, img, first, last, scratch);
       else t_->rows(a, img, first, last, scratch);
+      add_residual(in, n_in, a.y, img, p_.s.oc, plane, first * p_.s.ow, last * p_.s.ow);
     });
     return Status::Ok();
   }
@@ -191,8 +225,14 @@ class WinogradConvKernel : public ScratchConvKernel {
     const auto rows = t_->rows_for(m_);
     // Pieces of at least 2 tile rows: a range packs its rows' tiles into whole vectors with one
     // spare lane per row, so single rows would leave more lanes idle.
+    const int64_t plane = p_.s.oh * p_.s.ow;
     run_ranges(pool, p_.s.n, winograd_tile_rows(p_.s, m_), conv2d_flops(p_.s),
-               [&](int64_t img, int64_t first, int64_t last, float* scratch) { rows(a, img, first, last, scratch); }, 2);
+               [&](int64_t img, int64_t first, int64_t last, float* scratch) {
+                 rows(a, img, first, last, scratch);
+                 // Tile rows [first, last): output rows [first m, last m), the last clipped.
+                 add_residual(in, n_in, a.y, img, p_.s.oc, plane, first * m_ * p_.s.ow,
+                              std::min(last * m_, p_.s.oh) * p_.s.ow);
+               }, 2);
     return Status::Ok();
   }
 
@@ -308,7 +348,10 @@ ConvPath choose_path(const ConvParams& p, const TensorInfo* w, const KernelOptio
   return ConvPath::kDirect;
 }
 
-Status create_conv(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out) {
+// The fast kernel of `n` (any path but the reference), or the reference kernel.
+Status create_conv_kernel(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out,
+                          ScratchConvKernel** fast) {
+  *fast = nullptr;
   ConvParams p;
   IRTRACK_RETURN_IF_ERROR(conv_params(g, n, &p));
   const TensorInfo* w = input_tensor(g, n, 1);
@@ -318,20 +361,27 @@ Status create_conv(const Graph& g, const Node& n, const KernelOptions& k, std::u
   switch (path) {
     case ConvPath::kWinogradF2:
     case ConvPath::kWinogradF4:
-      out->reset(new WinogradConvKernel(p, winograd_fast_table(active_isa()), wd, path == ConvPath::kWinogradF4 ? 4 : 2,
-                                        threads));
+      *fast = new WinogradConvKernel(p, winograd_fast_table(active_isa()), wd, path == ConvPath::kWinogradF4 ? 4 : 2,
+                                     threads);
+      out->reset(*fast);
       break;
     case ConvPath::kDirect:
     case ConvPath::kPointwise:
     case ConvPath::kDepthwise:
     case ConvPath::kDirectOc:
-      out->reset(new FastConvKernel(p, conv2d_fast_table(active_isa()), wd, threads, path == ConvPath::kDirectOc));
+      *fast = new FastConvKernel(p, conv2d_fast_table(active_isa()), wd, threads, path == ConvPath::kDirectOc);
+      out->reset(*fast);
       break;
     case ConvPath::kReference:
       out->reset(new ConvKernel(p));
       break;
   }
   return Status::Ok();
+}
+
+Status create_conv(const Graph& g, const Node& n, const KernelOptions& k, std::unique_ptr<OpKernel>* out) {
+  ScratchConvKernel* fast;
+  return create_conv_kernel(g, n, k, out, &fast);
 }
 
 int64_t flops_conv(const Graph& g, const Node& n) {
@@ -379,6 +429,15 @@ Status create_fused_depthwise_pointwise(const Graph& g, const Node& dw, const No
       d, p, conv2d_fast_table(active_isa()), reinterpret_cast<const float*>(input_tensor(g, pw, 1)->data),
       after ? &a : nullptr, after ? reinterpret_cast<const float*>(input_tensor(g, *after, 1)->data) : nullptr,
       std::max(options.threads, 1)));
+  return Status::Ok();
+}
+
+Status create_conv_residual_add(const Graph& g, const Node& conv, bool residual_first, const KernelOptions& options,
+                                std::unique_ptr<OpKernel>* out) {
+  ScratchConvKernel* fast;
+  IRTRACK_RETURN_IF_ERROR(create_conv_kernel(g, conv, options, out, &fast));
+  if (!fast) return node_error(conv, "cannot take a residual Add (not on a fast path)");
+  fast->fuse_residual(residual_first);
   return Status::Ok();
 }
 

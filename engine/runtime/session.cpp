@@ -11,6 +11,7 @@
 #include "engine/ops/op_support.h"
 #include "engine/runtime/asff_fusion.h"
 #include "engine/runtime/dfl_fusion.h"
+#include "engine/runtime/residual_fusion.h"
 #include "engine/runtime/conv_fusion.h"
 
 namespace irtrack {
@@ -132,8 +133,9 @@ Status Session::prepare() {
   k.threads = options_.threads;
   k.winograd = options_.winograd;
   // Fusions change what a step reads and writes; kept intermediates (--dump-all) need every
-  // tensor, so they turn fusion off. Three fusions: depthwise + 1x1 (conv_fusion.h), the
-  // ASFF weighted sums (asff_fusion.h) and the head's DFL decoding (dfl_fusion.h).
+  // tensor, so they turn fusion off. Four fusions: depthwise + 1x1 (conv_fusion.h), the
+  // ASFF weighted sums (asff_fusion.h), the head's DFL decoding (dfl_fusion.h) and residual
+  // Adds into the Conv before them (residual_fusion.h).
   const bool fuse = options_.kernels == KernelSet::kFast && !options_.keep_intermediates;
   const std::vector<FusedConvPair> fused = fuse ? find_depthwise_pointwise_pairs(g, k) : std::vector<FusedConvPair>();
   const std::vector<FusedWeightedSum> sums = fuse ? find_weighted_sums(g) : std::vector<FusedWeightedSum>();
@@ -141,9 +143,12 @@ Status Session::prepare() {
   apply_weighted_sum_io(sums, &io);
   const std::vector<FusedDfl> dfl = fuse ? find_dfl_chains(g, k) : std::vector<FusedDfl>();
   apply_dfl_io(dfl, &io);
+  const std::vector<FusedResidualAdd> residuals = fuse ? find_residual_adds(g, k, io) : std::vector<FusedResidualAdd>();
+  apply_residual_add_io(g, residuals, &io);
   std::vector<int> fused_dw(g.nodes.size(), -1);  // node -> its pair, at depthwise nodes
   std::vector<int> fused_sum(g.nodes.size(), -1);  // node -> its weighted sum, at the last Add
   std::vector<int> fused_dfl(g.nodes.size(), -1);  // node -> its DFL chain, at the Conv
+  std::vector<int> fused_residual(g.nodes.size(), -1);  // node -> its residual Add, at the Conv
   std::vector<char> fused_away(g.nodes.size(), 0);
   for (size_t i = 0; i < fused.size(); ++i) {
     const FusedConvPair& p = fused[i];
@@ -158,6 +163,10 @@ Status Session::prepare() {
   for (size_t i = 0; i < dfl.size(); ++i) {
     fused_dfl[static_cast<size_t>(dfl[i].run_at)] = static_cast<int>(i);
     for (int q : dfl[i].silent) fused_away[static_cast<size_t>(q)] = 1;
+  }
+  for (size_t i = 0; i < residuals.size(); ++i) {
+    fused_residual[static_cast<size_t>(residuals[i].conv)] = static_cast<int>(i);
+    fused_away[static_cast<size_t>(residuals[i].add)] = 1;
   }
   plan_ = plan_memory(g, !options_.keep_intermediates, &io);
   if (options_.max_arena_bytes && plan_.arena_bytes > options_.max_arena_bytes)
@@ -184,6 +193,9 @@ Status Session::prepare() {
       s.kernel = create_weighted_sum_kernel(g, sums[static_cast<size_t>(fused_sum[node])]);
     } else if (fused_dfl[node] >= 0) {
       s.kernel = create_dfl_kernel(g, dfl[static_cast<size_t>(fused_dfl[node])]);
+    } else if (fused_residual[node] >= 0) {
+      IRTRACK_RETURN_IF_ERROR(create_conv_residual_add(
+          g, n, residuals[static_cast<size_t>(fused_residual[node])].residual_first, k, &s.kernel));
     } else if (fused_away[node]) {
       s.kernel.reset(new FusedAwayKernel());
     } else {

@@ -13,6 +13,7 @@
 #include "kernels/conv/conv2d_fast.h"
 #include "kernels/conv/winograd.h"
 #include "engine/runtime/conv_fusion.h"
+#include "engine/runtime/residual_fusion.h"
 #include "engine/runtime/session.h"
 #include "tests/engine/graph_builder.h"
 #include "tests/engine/random_data.h"
@@ -466,6 +467,110 @@ TEST(ConvFusion, FusesOnlyPrivateDepthwisePointwisePairsAndKeepsTheBits) {
         if (s.graph().tensors[t].name == name) id = static_cast<int32_t>(t);
       ASSERT_GE(id, 0) << name;
       EXPECT_EQ(-1, s.memory_plan().offset[static_cast<size_t>(id)]) << name << " was given arena bytes";
+    }
+  }
+}
+
+// Residual Adds fused into the Conv before them (residual_fusion.h). /add1 (residual second,
+// 3x3: Winograd, or direct with Winograd off), /add2 (residual first, 1x1), /add3 (two Convs:
+// into the later, the depthwise /c4, the 1x1 /c3's output the residual) fuse; /add5 does not
+// (/c5's output is also a graph output) and neither does /add6 (its residual is made after
+// /c6 runs). Against the same fast kernels unfused (keep_intermediates turns fusion off): the
+// same bits at 1, 2 and 3 threads, and the fused Convs' own outputs get no arena bytes.
+constexpr int64_t kResC = 16, kResH = 20, kResW = 36;
+
+Graph residual_graph() {
+  Graph g;
+  const std::vector<int64_t> shape = {1, kResC, kResH, kResW};
+  const int32_t x = input(&g, "x", shape);
+  const int32_t y1 = activation(&g, "y1"), a1 = activation(&g, "a1"), y2 = activation(&g, "y2"), a2 = activation(&g, "a2");
+  const int32_t y3 = activation(&g, "y3"), y4 = activation(&g, "y4"), a3 = activation(&g, "a3"), y5 = activation(&g, "y5");
+  const int32_t a5 = activation(&g, "a5"), y6 = activation(&g, "y6"), r = activation(&g, "r"), z = activation(&g, "z");
+  const auto conv = [&](const char* name, int32_t in, int32_t out, int64_t k, int64_t group, uint32_t seed) {
+    const int64_t wn = kResC * (kResC / group) * k * k;
+    const int32_t w = fconst(&g, std::string(name) + ".w", {kResC, kResC / group, k, k}, random_vec(static_cast<size_t>(wn), seed));
+    const int32_t b = fconst(&g, std::string(name) + ".b", {kResC}, random_vec(kResC, seed + 1));
+    Node& n = node(&g, "Conv", {in, w, b}, {out}, name);
+    n.attributes["pads"] = ints({k / 2, k / 2, k / 2, k / 2});
+    if (group > 1) n.attributes["group"] = integer(group);
+    n.attributes["activation"] = text("silu");
+  };
+  conv("/c1", x, y1, 3, 1, 31);
+  node(&g, "Add", {y1, x}, {a1}, "/add1");
+  conv("/c2", a1, y2, 1, 1, 33);
+  node(&g, "Add", {a1, y2}, {a2}, "/add2");
+  conv("/c3", a2, y3, 1, 1, 35);
+  conv("/c4", a2, y4, 3, kResC, 37);
+  node(&g, "Add", {y3, y4}, {a3}, "/add3");
+  conv("/c5", a3, y5, 3, 1, 39);
+  node(&g, "Add", {y5, a3}, {a5}, "/add5");
+  conv("/c6", a5, y6, 1, 1, 41);
+  node(&g, "Sub", {a5, fconst(&g, "shift", {1}, {0.25f})}, {r}, "/late");
+  node(&g, "Add", {y6, r}, {z}, "/add6");
+  output(&g, z, shape);
+  output(&g, y5, shape);
+  return g;
+}
+
+TEST(ResidualFusion, FusesResidualAddsIntoTheirConvAndKeepsTheBits) {
+  const std::vector<int64_t> shape = {1, kResC, kResH, kResW};
+  const auto x = random_vec(static_cast<size_t>(kResC * kResH * kResW), 30);
+  for (bool winograd : {true, false}) {
+    SessionOptions unfused;
+    unfused.kernels = KernelSet::kFast;
+    unfused.winograd = winograd;
+    unfused.keep_intermediates = true;
+    Session ref;
+    ASSERT_TRUE(ref.load_graph(residual_graph(), unfused).ok());
+    ASSERT_TRUE(ref.set_input(0, DType::kFloat32, shape, x.data()).ok());
+    ASSERT_TRUE(ref.run().ok());
+    KernelOptions fast;
+    fast.set = KernelSet::kFast;
+    fast.winograd = winograd;
+    const Graph& g = ref.graph();
+    std::vector<NodeIo> io(g.nodes.size());
+    for (size_t k = 0; k < g.nodes.size(); ++k) io[k] = NodeIo{g.nodes[k].inputs, g.nodes[k].outputs};
+    const std::vector<FusedResidualAdd> adds = find_residual_adds(g, fast, io);
+    EXPECT_TRUE(find_residual_adds(g, KernelOptions(), io).empty());  // reference kernels: nothing fuses
+    if (conv2d_fast_table(active_isa()) == nullptr) {
+      EXPECT_TRUE(adds.empty());
+      return;  // no fast convolution here
+    }
+    std::vector<ConvLayer> layers;
+    ASSERT_TRUE(conv_layers(g, fast, &layers).ok());
+    const bool wino = winograd_fast_table(active_isa()) != nullptr && winograd;
+    EXPECT_EQ(wino ? ConvPath::kWinogradF4 : ConvPath::kDirect, layers[0].path) << "/c1";
+    EXPECT_EQ(ConvPath::kDepthwise, layers[3].path) << "/c4";
+    ASSERT_EQ(3u, adds.size());
+    const auto name = [&](int k) { return g.nodes[static_cast<size_t>(k)].name; };
+    EXPECT_EQ("/c1", name(adds[0].conv));
+    EXPECT_EQ("/add1", name(adds[0].add));
+    EXPECT_FALSE(adds[0].residual_first);
+    EXPECT_EQ("/c2", name(adds[1].conv));
+    EXPECT_TRUE(adds[1].residual_first);
+    EXPECT_EQ("/c4", name(adds[2].conv)) << "two Convs: the later one takes the Add";
+    EXPECT_TRUE(adds[2].residual_first);
+    for (int threads : {1, 2, 3}) {
+      Session s;
+      SessionOptions o;
+      o.kernels = KernelSet::kFast;
+      o.winograd = winograd;
+      o.threads = threads;
+      ASSERT_TRUE(s.load_graph(residual_graph(), o).ok());
+      ASSERT_TRUE(s.set_input(0, DType::kFloat32, shape, x.data()).ok());
+      for (int run = 0; run < 2; ++run) {
+        ASSERT_TRUE(s.run().ok());
+        for (size_t i = 0; i < ref.output_count(); ++i)
+          ASSERT_EQ(0, std::memcmp(s.output_data(i), ref.output_data(i), static_cast<size_t>(ref.output_info(i).count()) * 4))
+              << "output " << i << " at " << threads << " threads, run " << run << ", winograd " << winograd;
+      }
+      for (const char* t : {"y1", "y2", "y4"}) {
+        int32_t id = -1;
+        for (size_t k = 0; k < s.graph().tensors.size(); ++k)
+          if (s.graph().tensors[k].name == t) id = static_cast<int32_t>(k);
+        ASSERT_GE(id, 0) << t;
+        EXPECT_EQ(-1, s.memory_plan().offset[static_cast<size_t>(id)]) << t << " was given arena bytes";
+      }
     }
   }
 }
