@@ -1,13 +1,14 @@
 // Frame-dynamics benchmarks at 640x512 on real frames of ../shared/data/antiuav-ir:
-// Farneback flow (pair and streaming, 1 and 2 threads) beside cv::calcOpticalFlowFarneback
-// with the same parameters in the same run, and gray + frame difference + fused input per
-// ISA beside a memcpy of the tensor's bytes. Ratios are printed at the end.
+// Farneback flow (pair, streaming and a video's first pair; 1 and 2 threads) beside
+// cv::calcOpticalFlowFarneback with the same parameters in the same run, and gray + frame
+// difference + fused input per ISA beside a memcpy of the tensor's bytes. Ratios are printed
+// at the end.
 #include <benchmark/benchmark.h>
-
 #include <malloc.h>
 
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <opencv2/videoio.hpp>
@@ -139,6 +140,37 @@ void BM_Farneback_irtrack_streaming(benchmark::State& state) {
 }
 BENCHMARK(BM_Farneback_irtrack_streaming)->ArgNames({"threads", "opencv_sums"})->ArgsProduct({{1, 2}, {1, 0}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A video's first flow: a new flow object, push_frame and the first compute_next (the first
+// pair), with or without FarnebackFlow::reserve before them (untimed): the cost reserve moves
+// to the set-up. range(1) = 1: reserve. Each iteration builds and frees its own flow object,
+// then hands the freed pages back to the system (malloc_trim: glibc would otherwise keep them
+// for the next iteration's buffers), so each iteration pays the first use of fresh pages, as
+// a new process does.
+void BM_Farneback_irtrack_first_pair(benchmark::State& state) {
+  if (!have_frames(state)) return;
+  const auto a = gray_of(frames()[0]), b = gray_of(frames()[1]);
+  const int w = frames()[0].cols, h = frames()[0].rows;
+  std::vector<float> u(a.size()), v(a.size());
+  ThreadPool pool(static_cast<int>(state.range(0)));
+  const FarnebackParams p;
+  malloc_trim(0);
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto flow = std::make_unique<FarnebackFlow>();
+    flow->set_thread_pool(&pool);
+    if (state.range(1) != 0) flow->reserve(w, h, p);
+    state.ResumeTiming();
+    flow->push_frame({a.data(), w, h, w}, p);
+    flow->compute_next({b.data(), w, h, w}, p, {u.data(), w, h, w}, {v.data(), w, h, w});
+    state.PauseTiming();
+    flow.reset();
+    malloc_trim(0);
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_Farneback_irtrack_first_pair)->ArgNames({"threads", "reserve"})->ArgsProduct({{1, 2}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(10);
 
 void BM_Farneback_opencv(benchmark::State& state) {
   if (!have_frames(state)) return;

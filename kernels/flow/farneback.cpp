@@ -807,6 +807,31 @@ Status FarnebackFlow::push_frame(ConstPlane8 frame, const FarnebackParams& p) {
   return Status::Ok();
 }
 
+Status FarnebackFlow::reserve(int width, int height, const FarnebackParams& p) {
+  if (width < 16 || height < 16) return Status::Error("farneback: reserve needs a size of at least 16x16");
+  const size_t n = static_cast<size_t>(width) * static_cast<size_t>(height);
+  std::vector<uint8_t> flat(n, 128);
+  std::vector<float> u(n), v(n);
+  const ConstPlane8 frame{flat.data(), width, height, width};
+  const FloatPlane pu{u.data(), width, height, width}, pv{v.data(), width, height, width};
+  const BoxSplit chosen = box_split_;
+  const bool threads = pool_ != nullptr && pool_->threads() > 1;
+  // Two calls (each call writes both frame slots, but the iterations' flow planes swap roles
+  // from one call to the next: the second call of a stream touched ~640 new pages at 640x512),
+  // then one under each other split, which write parts of the buffers the first one grew.
+  const BoxSplit splits[] = {BoxSplit::kColumns, BoxSplit::kColumns, BoxSplit::kPipeline, BoxSplit::kSweeps};
+  Status st = Status::Ok();
+  for (size_t k = 0; st.ok() && k < (threads ? 4u : 2u); ++k) {
+    box_split_ = splits[k];
+    st = compute(frame, frame, p, pu, pv);
+  }
+  box_split_ = chosen;
+  std::fill(split_timing_.begin(), split_timing_.end(), SplitTiming{});
+  std::fill(split_shift_.begin(), split_shift_.end(), pending_shift_);
+  have_prev_ = false;
+  return st;
+}
+
 void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPlane v) {
   const int W = u.width, H = u.height;
   const int m = p.winsize / 2;

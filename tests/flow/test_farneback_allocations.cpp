@@ -1,12 +1,14 @@
 // A video's flow allocates nothing once the stream is set up: every operator new in this test
 // binary (plain and aligned) is counted, and compute_next on a stream of frames, after its
 // first frames, must not call it — at 1 and 2 threads, while the 2-thread column parts'
-// boundary moves to either end of its range, and after the box split changes.
+// boundary moves to either end of its range, and after the box split changes. After
+// reserve(), not even the stream's first frames allocate, and the flows keep their bits.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <new>
 #include <vector>
 
@@ -83,6 +85,43 @@ void expect_stream_allocates_nothing(int threads, FarnebackFlow::BoxSplit split)
   EXPECT_EQ(g_allocations.load() - before, 0) << "operator new calls in compute_next after the first flow";
   EXPECT_GT(before, 0);  // the counter does count (setting up allocated)
 }
+
+// reserve() before a stream: its first frame and flows allocate nothing (every split the
+// chooser tries at 2 threads included), and give the bits of a flow without reserve().
+void expect_reserved_stream_allocates_nothing(int threads) {
+  const int w = 320, h = 96;
+  std::vector<std::vector<uint8_t>> frames;
+  for (int t = 0; t < 8; ++t) frames.push_back(texture(w, h, 0.7 * t, -0.4 * t));
+  std::vector<float> u(static_cast<size_t>(w) * h), v(u.size()), u0(u.size()), v0(u.size());
+  ThreadPool pool(threads);
+  FarnebackFlow flow, plain;
+  flow.set_thread_pool(&pool);
+  plain.set_thread_pool(&pool);
+  const FarnebackParams p;
+  ASSERT_TRUE(flow.reserve(w, h, p).ok());
+  EXPECT_FALSE(flow.compute_next({frames[0].data(), w, h, w}, p, {u.data(), w, h, w}, {v.data(), w, h, w}).ok())
+      << "reserve() starts no stream";
+  ASSERT_TRUE(plain.push_frame({frames[0].data(), w, h, w}, p).ok());
+  const long before = g_allocations.load();
+  ASSERT_TRUE(flow.push_frame({frames[0].data(), w, h, w}, p).ok());
+  long during = 0;
+  for (int t = 1; t < 8; ++t) {
+    const long at = g_allocations.load();
+    ASSERT_TRUE(flow.compute_next({frames[static_cast<size_t>(t)].data(), w, h, w}, p, {u.data(), w, h, w},
+                                  {v.data(), w, h, w}).ok());
+    during += g_allocations.load() - at;
+    ASSERT_TRUE(plain.compute_next({frames[static_cast<size_t>(t)].data(), w, h, w}, p, {u0.data(), w, h, w},
+                                   {v0.data(), w, h, w}).ok());
+    ASSERT_EQ(0, std::memcmp(u.data(), u0.data(), u.size() * sizeof(float))) << "u, frame " << t;
+    ASSERT_EQ(0, std::memcmp(v.data(), v0.data(), v.size() * sizeof(float))) << "v, frame " << t;
+  }
+  EXPECT_EQ(during, 0) << "operator new calls in compute_next after reserve()";
+  EXPECT_GT(g_allocations.load() - before, 0) << "the plain flow's first frames allocate (the counter counts)";
+  EXPECT_FALSE(flow.reserve(15, 64, p).ok());
+}
+
+TEST(FarnebackAllocations, OneThreadStreamAllocatesNothingAfterReserve) { expect_reserved_stream_allocates_nothing(1); }
+TEST(FarnebackAllocations, TwoThreadStreamAllocatesNothingAfterReserve) { expect_reserved_stream_allocates_nothing(2); }
 
 TEST(FarnebackAllocations, OneThreadStreamAllocatesNothing) {
   expect_stream_allocates_nothing(1, FarnebackFlow::BoxSplit::kAuto);

@@ -159,7 +159,7 @@ int cmd_dynamics(int argc, char** argv) {
   std::vector<uint8_t> gray, d1, d2, v8, u8, hwc;
   std::vector<float> u, v, uv;
   int width = 0, height = 0, written = 0;
-  double work_ms = 0;
+  double work_ms = 0, setup_ms = 0;
   for (long long t = 0; end < 0 || t < end; ++t) {
     if (!source.next(&frame, &st)) break;
     FrameView fv;
@@ -174,6 +174,17 @@ int cmd_dynamics(int argc, char** argv) {
     height = fv.height;
     const size_t n = static_cast<size_t>(width) * height;
     gray.resize(n);
+    if (t == 0 && mode == "of") {
+      // The flow's buffers set up before the first frame, so the first flows run at the
+      // later ones' speed (FarnebackFlow::reserve); timed apart from the per-frame work.
+      const auto r0 = std::chrono::steady_clock::now();
+      st = flow.reserve(width, height, params);
+      setup_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - r0).count();
+      if (!st.ok()) {
+        std::fprintf(stderr, "irtrack dynamics: frame %lld: %s\n", t, st.message().c_str());
+        return 1;
+      }
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const Plane8 g{gray.data(), width, height, width};
     st = convert_to_gray(fv, g);
@@ -232,9 +243,11 @@ int cmd_dynamics(int argc, char** argv) {
     std::fprintf(stderr, "irtrack dynamics: no frame in the requested range\n");
     return 1;
   }
-  std::printf("%d frames written to %s (%dx%d, mode %s, isa %s, %lld threads): %.2f ms/frame for gray + %s\n",
+  std::printf("%d frames written to %s (%dx%d, mode %s, isa %s, %lld threads): %.2f ms/frame for gray + %s",
               written, dir.c_str(), width, height, mode.c_str(), isa_name(active_isa()), threads,
               work_ms / written, mode == "fd" ? "frame difference" : "Farneback flow + normalisation");
+  if (mode == "of") std::printf(" (setting the flow's buffers up first: %.1f ms, once)", setup_ms);
+  std::printf("\n");
   return 0;
 }
 
