@@ -4,6 +4,7 @@
 // difference + fused input per ISA beside a memcpy of the tensor's bytes. Ratios are printed
 // at the end.
 #include <benchmark/benchmark.h>
+
 #include <malloc.h>
 
 #include <cstdlib>

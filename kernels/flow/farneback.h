@@ -66,10 +66,10 @@ class FarnebackFlow {
   // Sets up every buffer a width x height stream with `params` uses at this thread pool's
   // size, and touches it, so a video's first flows run at the speed of the later ones (without
   // it the first call pays for tens of MB of first-use page faults: 80-190 ms, the second
-  // ~20 ms, against ~8-13 ms later). Runs the flow of two flat frames (allocating them) under
-  // every box split the chooser may take, then forgets them: the next call starts a new
-  // stream (push_frame or compute) and the split chooser starts afresh. Call it before the
-  // first frame when the size is known; it changes no result.
+  // ~20 ms, against ~8-13 ms later). Runs the flow of two flat frames (allocating them)
+  // twice, then under each other box split the chooser may take, and forgets it: the next
+  // call starts a new stream (push_frame or compute) and the split chooser starts afresh.
+  // Call it before the first frame when the size is known; it changes no result.
   Status reserve(int width, int height, const FarnebackParams& params);
   void set_rows(const FarnebackRowTable* rows) { rows_ = rows; }
   void set_thread_pool(ThreadPool* pool) { pool_ = pool; }
