@@ -216,7 +216,8 @@ int cmd_dynamics(int argc, char** argv) {
         if (st.ok()) interleave3(gray.data(), v8.data(), u8.data(), n, &hwc);
       }
     }
-    work_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    // Per written frame: the frames before --frames A only build the history.
+    if (wanted) work_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (st.ok() && wanted) {
       const std::string base = dir + "/" + std::to_string(t);
       st = write_npy(base + ".npy", NpyDtype::kUint8, {height, width, 3}, hwc.data());
