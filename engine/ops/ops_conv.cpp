@@ -319,18 +319,23 @@ bool winograd_f4_wins(const Conv2dShape& s) {
 
 // Where the direct kernel vectorised over output channels (rows_oc) beats the one vectorised
 // over pixels: strided layers (the backbone's 3x3 stride-2 and the AFPN's k x k stride-k
-// downsamplings) with more than one vector of output channels. On AVX-512 only on outputs
-// narrower than 4 vectors, where the pixel kernel's blocks of up to 3 vectors leave lanes
-// idle (medians of 5 interleaved runs of bench_kernels' `direct_oc` against `fast`:
-// 128 -> 256 3x3 s2 to 16x20 1541 vs 2864 us, 128 -> 128 to 32x40 2804 vs 2996, the
-// downsamplings to 20 or 40 wide 0.39-0.87x; but 64 -> 64 to 64x80 3124 vs 2817 and
-// 16 -> 32 2x2 s2 to 64x80 236 vs 229); on AVX2, whose pixel kernel has 4 x 2 accumulators,
-// on every such layer of the models (0.58-0.78x, 3 interleaved runs with IRTRACK_ISA=avx2).
-// Not measured on NEON, which keeps the pixel kernel.
+// downsamplings) with more than one vector of output channels, on AVX-512 and AVX2. AVX-512
+// at first only on outputs narrower than 4 vectors, where the pixel kernel's blocks of up to 3
+// vectors leave lanes idle (medians of 5 interleaved runs of bench_kernels' `direct_oc`
+// against `fast`: 128 -> 256 3x3 s2 to 16x20 1541 vs 2864 us, 128 -> 128 to 32x40 2804 vs
+// 2996, the downsamplings to 20 or 40 wide 0.39-0.87x; then 64 -> 64 to 64x80 3124 vs 2817
+// and 16 -> 32 2x2 s2 to 64x80 236 vs 229). The sixteenth session measured the wide ones
+// again on the same kind of VM (5 rounds each of `taskset -c 1 build/bench/bench_kernels
+// --benchmark_filter=... --benchmark_enable_random_interleaving=true`), rows_oc faster in
+// every round: 64 -> 64 to 64x80 2328-3204 vs 2694-4675 us, 16 -> 32 3x3 s2 to 128x160
+// 1468-2257 vs 1630-2600, 16 -> 32 2x2 s2 to 64x80 207-217 vs 239-254; in hidden 256 + v11 at
+// 1 thread (`irtrack infer ... --profile-nodes 400`, 3 alternating runs) model.3 2.33-2.37
+// against 2.56-2.87 ms, model.1 1.49-1.55 against 1.54-1.72. On AVX2, whose pixel kernel has
+// 4 x 2 accumulators, on every such layer of the models (0.58-0.78x, 3 interleaved runs with
+// IRTRACK_ISA=avx2). Not measured on NEON, which keeps the pixel kernel.
 bool direct_oc_wins(const Conv2dShape& s, int lanes) {
   if (!conv2d_oc_supported(s) || s.stride_w < 2 || s.oc <= lanes) return false;
-  if (lanes == 16) return s.ow < 4 * lanes;
-  return lanes == 8;
+  return lanes == 16 || lanes == 8;
 }
 
 // The one place the kernel for a layer is chosen (create_conv and conv_layers).

@@ -336,8 +336,8 @@ TEST(ConvLayers, ListsEveryConvWithItsShapeAndPath) {
 }
 
 // The direct kernel vectorised over output channels (direct_oc) takes strided layers with
-// more than one vector of output channels — on AVX-512 only narrow outputs, on AVX2 all,
-// NEON none (ops_conv.cpp: direct_oc_wins); stride 1 keeps the pixel kernel.
+// more than one vector of output channels — on AVX-512 and AVX2 at any width, on NEON none
+// (ops_conv.cpp: direct_oc_wins); stride 1 keeps the pixel kernel.
 TEST(ConvLayers, StridedLayersWithManyOutputChannelsTakeTheOutputChannelKernel) {
   Graph g;
   const int32_t x = input(&g, "images", {1, 8, 12, 200});
@@ -372,7 +372,7 @@ TEST(ConvLayers, StridedLayersWithManyOutputChannelsTakeTheOutputChannelKernel) 
     for (const ConvLayer& l : layers) EXPECT_EQ(ConvPath::kReference, l.path) << l.node;
     return;
   }
-  EXPECT_EQ(lanes == 8 ? ConvPath::kDirectOc : ConvPath::kDirect, layers[0].path);  // 100 wide: 6+ vectors
+  EXPECT_EQ(oc_or_direct, layers[0].path);  // 100 wide: 6+ vectors
   EXPECT_EQ(ConvPath::kDirect, layers[1].path);
   EXPECT_EQ(ConvPath::kDirect, layers[2].path);
   EXPECT_EQ(oc_or_direct, layers[3].path);  // 20 wide
