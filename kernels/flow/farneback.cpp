@@ -815,13 +815,13 @@ Status FarnebackFlow::reserve(int width, int height, const FarnebackParams& p) {
   const ConstPlane8 frame{flat.data(), width, height, width};
   const FloatPlane pu{u.data(), width, height, width}, pv{v.data(), width, height, width};
   const BoxSplit chosen = box_split_;
-  const bool threads = pool_ != nullptr && pool_->threads() > 1;
+  const bool several_threads = pool_ != nullptr && pool_->threads() > 1;
   // Two calls: each writes both frame slots, yet without reserve the second call of a stream
   // still touched ~640 new pages at 640x512 (a throwaway count of minor faults per call).
   // Then one under each other split, which write parts of the buffers the first one grew.
   const BoxSplit splits[] = {BoxSplit::kColumns, BoxSplit::kColumns, BoxSplit::kPipeline, BoxSplit::kSweeps};
   Status st = Status::Ok();
-  for (size_t k = 0; st.ok() && k < (threads ? 4u : 2u); ++k) {
+  for (size_t k = 0; st.ok() && k < (several_threads ? 4u : 2u); ++k) {
     box_split_ = splits[k];
     st = compute(frame, frame, p, pu, pv);
   }
