@@ -8,6 +8,7 @@
 // as one kernel (the CSV's fused_into column) also as that fused kernel (`fused/`). At the
 // end, per model: the sum of its layers' times (one thread, each layer on its own) and their
 // FLOP-weighted share of the peak.
+// Also the standalone activations (SiLU, Sigmoid) per ISA and scalar, in GB/s.
 // IRTRACK_BENCH_REFERENCE=1 adds one timed run of the scalar reference per shape (slow).
 #include <benchmark/benchmark.h>
 
@@ -27,6 +28,8 @@
 #include "kernels/conv/conv2d_fast.h"
 #include "kernels/conv/conv2d_reference.h"
 #include "kernels/conv/winograd.h"
+#include "kernels/eltwise/activation_fast.h"
+#include "kernels/eltwise/activation_reference.h"
 #include "bench/peer_ratio_reporter.h"
 
 namespace irtrack {
@@ -52,6 +55,25 @@ void BM_FmaPeak(benchmark::State& state, double (*run)(int64_t, float*)) {
     benchmark::DoNotOptimize(sink);
   }
   state.counters["GFLOP/s"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// A standalone activation over 16384 floats (64 KB in, 64 KB out: in L2) in [-8, 8), where
+// the detectors' pre-activations mostly lie: the epilogue every convolution runs, alone.
+// `isa` null: the scalar reference. GB/s of the bytes read and written, and values per second.
+void BM_Activation(benchmark::State& state, Activation act, const ActivationFastTable* t) {
+  constexpr size_t kN = 16384;
+  std::vector<float> x(kN), y(kN);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> dist(-8.0f, 8.0f);
+  for (float& v : x) v = dist(rng);
+  for (auto _ : state) {
+    if (t) t->rows(act, x.data(), y.data(), kN);
+    else activation_reference(act, x.data(), y.data(), kN);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(2 * kN * sizeof(float)));
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(kN));
 }
 
 // One distinct layer shape of bench/layer_shapes.csv and where it occurs.
@@ -416,6 +438,15 @@ void register_all() {
 #ifdef IRTRACK_HAVE_ISA_NEON
   benchmark::RegisterBenchmark("fma_peak/neon", [](benchmark::State& s) { BM_FmaPeak(s, fma_peak_run_neon); });
 #endif
+  for (Activation act : {Activation::kSilu, Activation::kSigmoid}) {
+    const std::string a = act == Activation::kSilu ? "silu" : "sigmoid";
+    benchmark::RegisterBenchmark(("activation/" + a + "/scalar").c_str(),
+                                 [act](benchmark::State& s) { BM_Activation(s, act, nullptr); });
+    for (Isa isa : available_isas())
+      if (const ActivationFastTable* t = activation_fast_table(isa))
+        benchmark::RegisterBenchmark(("activation/" + a + "/" + isa_name(isa)).c_str(),
+                                     [act, t](benchmark::State& s) { BM_Activation(s, act, t); });
+  }
   g_gemm = gemm_shapes();
   for (const LayerShape& l : g_gemm)
     benchmark::RegisterBenchmark(("gemm/" + l.name + "/fast").c_str(), [&l](benchmark::State& s) { BM_Conv(s, l, true); })

@@ -19,7 +19,10 @@ template <class A>
   using F = xsimd::batch<float, A>;
   switch (act) {
     case Activation::kNone: return v;
-    case Activation::kSilu: return simd::div_exact<A>(v, F(1.0f) + exp_poly(-v));
+    case Activation::kSilu: {  // silu_ref's steps (activation_reference.h)
+      const F xs = xsimd::max(F(-exp_poly_detail::kHi), v);
+      return simd::div_exact<A>(xs, F(1.0f) + exp_poly_core<A>(xsimd::max(-xs, F(exp_poly_detail::kLo))));
+    }
     case Activation::kSigmoid: return simd::div_exact<A>(F(1.0f), F(1.0f) + exp_poly(-v));
   }
   return v;

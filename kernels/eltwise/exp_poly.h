@@ -25,9 +25,11 @@ constexpr float kP0 = 1.9875691500e-4f, kP1 = 1.3981999507e-3f, kP2 = 8.33345190
                 kP4 = 1.6666665459e-1f, kP5 = 5.0000001201e-1f;
 }  // namespace exp_poly_detail
 
-inline float exp_poly(float x) {
+// e^xc for xc already in [kLo, kHi] (no clamp, no special values): the steps after
+// exp_poly's clamp, shared with SiLU's reference (activation_reference.h), which keeps its
+// argument inside that range itself.
+inline float exp_poly_core(float xc) {
   using namespace exp_poly_detail;
-  const float xc = std::fmin(std::fmax(x, kLo), kHi);
   const float n = std::nearbyint(xc * kLog2e);
   float r = std::fma(n, -kLn2Hi, xc);
   r = std::fma(n, -kLn2Lo, r);
@@ -42,7 +44,12 @@ inline float exp_poly(float x) {
   const int32_t bits = (static_cast<int32_t>(n) + 127) << 23;
   float scale;
   std::memcpy(&scale, &bits, 4);
-  float out = y * scale;
+  return y * scale;
+}
+
+inline float exp_poly(float x) {
+  using namespace exp_poly_detail;
+  float out = exp_poly_core(std::fmin(std::fmax(x, kLo), kHi));
   if (x > kInfAbove) out = std::numeric_limits<float>::infinity();
   if (x != x) out = x;
   return out;
@@ -56,11 +63,11 @@ inline float exp_poly(float x) {
 
 namespace irtrack {
 
+// exp_poly_core and exp_poly on a vector (the same operations lane by lane).
 template <class A>
-[[gnu::always_inline]] inline xsimd::batch<float, A> exp_poly(const xsimd::batch<float, A>& x) {
+[[gnu::always_inline]] inline xsimd::batch<float, A> exp_poly_core(const xsimd::batch<float, A>& xc) {
   using namespace exp_poly_detail;
   using F = xsimd::batch<float, A>;
-  const F xc = xsimd::min(xsimd::max(x, F(kLo)), F(kHi));
   const F n = simd::round_nearest<A>(xc * F(kLog2e));
   F r = simd::fma_exact<A>(n, F(-kLn2Hi), xc);
   r = simd::fma_exact<A>(n, F(-kLn2Lo), r);
@@ -72,7 +79,14 @@ template <class A>
   p = simd::fma_exact<A>(p, r, F(kP4));
   p = simd::fma_exact<A>(p, r, F(kP5));
   const F y = simd::fma_exact<A>(p, r2, r) + F(1.0f);
-  F out = simd::times_pow2<A>(y, n);
+  return simd::times_pow2<A>(y, n);
+}
+
+template <class A>
+[[gnu::always_inline]] inline xsimd::batch<float, A> exp_poly(const xsimd::batch<float, A>& x) {
+  using namespace exp_poly_detail;
+  using F = xsimd::batch<float, A>;
+  F out = exp_poly_core<A>(xsimd::min(xsimd::max(x, F(kLo)), F(kHi)));
   out = xsimd::select(x > F(kInfAbove), F(std::numeric_limits<float>::infinity()), out);
   return xsimd::select(xsimd::isnan(x), x, out);  // not x != x: xsimd compares NEQ ordered
 }

@@ -107,7 +107,35 @@ TEST(Activations, HandValues) {
   EXPECT_NEAR(silu_ref(1.0f), 0.7310585786, 1e-7);
   EXPECT_NEAR(silu_ref(-3.0f), -3.0 / (1.0 + std::exp(3.0)), 1e-7);
   EXPECT_EQ(sigmoid_ref(-200.0f), 0.0f);  // no NaN when exp overflows
-  EXPECT_EQ(silu_ref(-200.0f), -0.0f);
+}
+
+// silu_ref folds exp_poly's special cases into clamps (activation_reference.h): the bits of
+// x / (1 + exp_poly(-x)) from -88.3 up, within a few ULP of float64 SiLU there, and below it
+// one tiny negative constant instead of values that end in -0 and NaN.
+TEST(Activations, SiluKeepsTheExpPolyBitsAboveItsClampAndATinyConstantBelow) {
+  const auto bits = [](float f) {
+    int32_t b;
+    std::memcpy(&b, &f, 4);
+    return b;
+  };
+  int worst_ulp = 0;
+  for (float x = -88.3f; x <= 100.0f; x += 0.00917f) {
+    const float got = silu_ref(x);
+    ASSERT_EQ(bits(got), bits(x / (1.0f + exp_poly(-x)))) << x;
+    const double want = static_cast<double>(x) / (1.0 + std::exp(-static_cast<double>(x)));
+    if (std::fabs(want) > 1e-30) worst_ulp = std::max(worst_ulp, std::abs(bits(got) - bits(static_cast<float>(want))));
+  }
+  EXPECT_LE(worst_ulp, 4);
+  const float floor_value = silu_ref(-88.3f);
+  EXPECT_LT(floor_value, 0.0f);
+  EXPECT_GT(floor_value, -1e-36f);
+  for (float x : {-88.31f, -88.72f, -88.73f, -200.0f, -1e30f, -std::numeric_limits<float>::max(),
+                  -std::numeric_limits<float>::infinity()})
+    EXPECT_EQ(bits(silu_ref(x)), bits(floor_value)) << x;
+  EXPECT_EQ(silu_ref(std::numeric_limits<float>::infinity()), std::numeric_limits<float>::infinity());
+  EXPECT_EQ(silu_ref(std::numeric_limits<float>::max()), std::numeric_limits<float>::max());
+  EXPECT_TRUE(std::isnan(silu_ref(std::numeric_limits<float>::quiet_NaN())));
+  EXPECT_TRUE(std::isnan(silu_ref(-std::numeric_limits<float>::quiet_NaN())));
 }
 
 TEST(MaxPoolReference, HandValuesPaddingAndNan) {
