@@ -2,14 +2,15 @@
 // SiLU(x) = x / (1 + e^-x) (PyTorch's formula: one division, not x * sigmoid(x)), with e^x
 // from exp_poly.h — the polynomial the SIMD kernels use too, so they give the same bits.
 //
-// SiLU runs on every convolution's output (~56 M values per frame in the bench models), so
-// its special cases are folded into clamps instead of exp_poly's selects: x is first raised
-// to at least -88.3 (exp_poly's top clamp, negated; a NaN stays a NaN, the comparison being
-// false), so e^-x needs only the bottom clamp and never overflows, and the division carries
-// a NaN through. Four vector operations fewer per value (22 -> 18; 2.5-6 ms of a ~118 ms
-// one-thread run, README). The bits are x / (1 + exp_poly(-x))'s for every x >= -88.3; below
-// it the result is the constant -88.3 / (1 + e^88.3), about -4.2e-37 (where the exp_poly form
-// gave values of that size, then -0 below -88.72 and NaN at -inf; the true SiLU is between).
+// SiLU runs on nearly every convolution's output (30-56 M values per frame in the three
+// bench models, from `irtrack layers`), so its special cases are folded into clamps instead
+// of exp_poly's selects: x is first raised to at least -88.3 (exp_poly's top clamp, negated;
+// a NaN stays a NaN, the comparison being false), so e^-x needs only the bottom clamp and
+// never overflows, and the division carries a NaN through. Four vector operations fewer per
+// value (22 -> 18; 2.5-6.5 ms of a ~118 ms one-thread run, README). The bits are
+// x / (1 + exp_poly(-x))'s for every x >= -88.3; below it the result is the constant
+// -88.3 / (1 + e^88.3), about -4.2e-37 (where the exp_poly form gave values of that size,
+// then -0 below -88.72 and NaN at -inf; the true SiLU is between).
 #pragma once
 
 #include <cstddef>
