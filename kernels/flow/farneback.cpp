@@ -356,6 +356,8 @@ void FarnebackFlow::grow_part_counters() {
 }
 
 void FarnebackFlow::grow_sweep_counters(int iterations) {
+  const size_t threads = static_cast<size_t>(pool_ ? pool_->threads() : 1);
+  if (sweep_busy_.size() != threads) sweep_busy_.resize(threads);
   if (sweep_solved_size_ >= iterations) return;
   sweep_solved_.reset(new std::atomic<int>[static_cast<size_t>(iterations)]);
   sweep_solved_size_ = iterations;
@@ -597,19 +599,21 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
   });
 }
 
-void FarnebackFlow::iterate_opencv_sweeps(int m, int winsize, int iterations) {
+void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int iterations) {
   const int w = u_.w, h = u_.h, threads = pool_->threads();
   const double scale = 1.0 / (winsize * winsize);
   // Each iteration is iterate_opencv_box's sweep with one part (whole rows, the flow in
   // place), and iteration s + 1 can start on a batch once iteration s has solved the rows its
   // matrix rows read: it follows s down the image two batches behind, on another thread.
-  // Sweep s runs on thread s mod threads, with that thread's ring and vertical sums, so no
+  // Sweep s runs on the thread of rank s mod threads counted from the level's lead (thread
+  // lead + s mod threads), with that thread's ring and vertical sums, so no
   // matrix row and no partial sum crosses cores, only flow rows (those s + 1 reads after s
   // wrote them). One flow serves all sweeps: sweep s writes a row after making its matrix
   // row, which it makes after sweep s - 1 wrote that row, so each row holds iteration s - 1's
   // flow until sweep s has read it. Every sweep's operations are the one-thread sweep's: the
-  // same bits. With 5 iterations on 2 threads one thread runs 3 sweeps, the other 2 (the pair
-  // took as long with 5 iterations as with 6). Two ways to give the second thread part of the
+  // same bits. With 5 iterations on 2 threads the lead runs 3 sweeps, the other 2 (the pair
+  // took as long with 5 iterations as with 6), so the lead moves to the thread that ran its
+  // sweeps fastest (next_sweep_lead: this VM's two CPUs differ). Two ways to give the second thread part of the
   // last sweep measured no faster (README, fifteenth session): making its matrix rows ahead of
   // it (as iterate_opencv_pipeline's helpers; those rows cross cores), or taking over its right
   // half of the columns from the batch it arrives at (slower).
@@ -620,6 +624,8 @@ void FarnebackFlow::iterate_opencv_sweeps(int m, int winsize, int iterations) {
   for (int i = 0; i < iterations; ++i) sweep_solved_[i].store(0, std::memory_order_relaxed);
   const int ring_rows = 2 * m + 2 + kBoxSolveRows;
   const auto flow_row = [&](int pl, int y) -> float* { return (pl == 0 ? u_ : v_).row(y); };
+  const int lead = (lead_fixed_ >= 0 ? lead_fixed_ : sweep_lead_[li]) % threads;
+  std::fill(sweep_busy_.begin(), sweep_busy_.end(), SweepBusy{});  // threads entries (grow_sweep_counters)
   pool_->parallel_for(static_cast<size_t>(threads), [&](size_t tb, size_t te, int) {
     for (size_t tt = tb; tt < te; ++tt) {
       const int t = static_cast<int>(tt);
@@ -628,10 +634,20 @@ void FarnebackFlow::iterate_opencv_sweeps(int m, int winsize, int iterations) {
       const auto ring = [&](int p, int q) { return s.ring_row(p, q, ring_rows, w); };
       const std::array<double*, 5> vsum_rows = s.vsum_rows();
       double* const* vsum = vsum_rows.data();
-      for (int sw = t; sw < iterations; sw += threads) {
+      const auto start = std::chrono::steady_clock::now();
+      std::chrono::steady_clock::duration waited{0};
+      int sweeps = 0;
+      // Thread t takes every threads-th sweep from its rank after the lead: the lead runs
+      // sweeps 0, threads, 2 threads, ..., the most of any thread when they do not divide.
+      for (int sw = (t - lead + threads) % threads; sw < iterations; sw += threads, ++sweeps) {
         for (int j = 0; j < batches; ++j) {
           // Sweep sw - 1 has solved the batches holding this batch's new matrix rows.
-          if (sw > 0) wait_for_at_least(sweep_solved_[sw - 1], std::min(batches, last_row(j) / kBoxSolveRows + 1));
+          const int need = std::min(batches, last_row(j) / kBoxSolveRows + 1);
+          if (sw > 0 && sweep_solved_[sw - 1].load(std::memory_order_acquire) < need) {
+            const auto t0 = std::chrono::steady_clock::now();
+            wait_for_at_least(sweep_solved_[sw - 1], need);
+            waited += std::chrono::steady_clock::now() - t0;
+          }
           for (int q = last_row(j - 1) + 1; q <= last_row(j); ++q) {
             float* const out[5] = {ring(0, q), ring(1, q), ring(2, q), ring(3, q), ring(4, q)};
             update_matrix_row(q, out, 0, w);
@@ -640,8 +656,30 @@ void FarnebackFlow::iterate_opencv_sweeps(int m, int winsize, int iterations) {
           sweep_solved_[sw].store(j + 1, std::memory_order_release);
         }
       }
+      sweep_busy_[static_cast<size_t>(t)] = SweepBusy{std::chrono::steady_clock::now() - start - waited, sweeps};
     }
   });
+  sweep_lead_[li] = next_sweep_lead(sweep_busy_, lead);
+}
+
+int FarnebackFlow::next_sweep_lead(const std::vector<SweepBusy>& busy, int lead) {
+  // Each thread's busy time per sweep (its waits for the sweep before left out). The two
+  // virtual CPUs of this VM run at different speeds for minutes at a time (the 1-thread pair
+  // 12.3-13.5 ms on one, 15.5-16.5 on the other, in the same minutes), and at 5 iterations on
+  // 2 threads the lead runs 3 sweeps: on the slower CPU the sweeps took 9.9-10.0 ms, handed
+  // to the faster 8.5-9.1 (README, eighteenth session). A thread must be 3 % faster per sweep
+  // to take the lead: a follower's sweeps also read the flow rows the lead has just written
+  // on the other core, so at equal speeds it measures slightly slower and the lead stays.
+  const auto per_sweep = [&](int t) {
+    const SweepBusy& b = busy[static_cast<size_t>(t)];
+    return b.sweeps > 0 ? std::chrono::duration<double>(b.busy).count() / b.sweeps : -1.0;
+  };
+  const int n = static_cast<int>(busy.size());
+  if (lead < 0 || lead >= n || per_sweep(lead) < 0) return lead >= 0 && lead < n ? lead : 0;
+  int fastest = lead;
+  for (int t = 0; t < n; ++t)
+    if (per_sweep(t) >= 0 && per_sweep(t) < per_sweep(fastest)) fastest = t;
+  return per_sweep(fastest) < 0.97 * per_sweep(lead) ? fastest : lead;
 }
 
 double FarnebackFlow::SplitTiming::estimate(int k) const {
@@ -698,6 +736,7 @@ bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
   const int count = level_count(W, H, p);
   levels_.assign(static_cast<size_t>(count + 1), Level{});
   split_shift_.assign(levels_.size(), pending_shift_);
+  sweep_lead_.assign(levels_.size(), 0);
   split_timing_.assign(levels_.size(), SplitTiming{});
   split_used_.assign(levels_.size(), BoxSplit::kColumns);
   for (int k = 0; k <= count; ++k) {
@@ -828,6 +867,7 @@ Status FarnebackFlow::reserve(int width, int height, const FarnebackParams& p) {
   box_split_ = chosen;
   std::fill(split_timing_.begin(), split_timing_.end(), SplitTiming{});
   std::fill(split_shift_.begin(), split_shift_.end(), pending_shift_);
+  std::fill(sweep_lead_.begin(), sweep_lead_.end(), 0);
   have_prev_ = false;
   return st;
 }
@@ -913,7 +953,7 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
     split_used_[li] = split;
     const auto started = std::chrono::steady_clock::now();
     if (opencv_box && split == BoxSplit::kSweeps) {
-      iterate_opencv_sweeps(m, p.winsize, p.iterations);
+      iterate_opencv_sweeps(li, m, p.winsize, p.iterations);
     } else {
       for (int it = 0; it < p.iterations; ++it) {
         if (opencv_box && split == BoxSplit::kPipeline) iterate_opencv_pipeline(m, p.winsize);

@@ -100,6 +100,24 @@ class FarnebackFlow {
                                                                         : BoxSplit::kColumns;
   }
 
+  // With whole sweeps, the thread that runs sweep 0 (then every threads-th): by default, per
+  // level, the one measured fastest per sweep in the last call (see next_sweep_lead). This fixes it
+  // (`thread` in [0, threads), or -1 for the default; for tests — the flow's bits never
+  // depend on it).
+  void set_sweep_lead(int thread) { lead_fixed_ = thread; }
+  // The lead the next call's sweeps take at pyramid level `level` (with none fixed).
+  int sweep_lead(int level) const {
+    return level >= 0 && level < static_cast<int>(sweep_lead_.size()) ? sweep_lead_[static_cast<size_t>(level)] : 0;
+  }
+  // One thread's part of a call's sweeps: its busy time (its waits left out) and how many it ran.
+  struct SweepBusy {
+    std::chrono::steady_clock::duration busy{0};
+    int sweeps = 0;
+  };
+  // The next lead after a call with `busy` per thread: the thread with the lowest busy time
+  // per sweep if that is more than 3 % below the current lead's, else the current lead.
+  static int next_sweep_lead(const std::vector<SweepBusy>& busy, int lead);
+
   // The pyramid sizes compute() will use for a W x H input (for tests and tools).
   static int level_count(int width, int height, const FarnebackParams& params);
 
@@ -232,15 +250,17 @@ class FarnebackFlow {
   void iterate_opencv_box(int m, int winsize);
   // The same with the threads in a pipeline over the rows (at least 2 threads).
   void iterate_opencv_pipeline(int m, int winsize);
-  // All `iterations` of a level at once, each a whole-width sweep on one thread (sweep s on
-  // thread s mod threads), each following the one before down the rows (at least 2 threads).
-  void iterate_opencv_sweeps(int m, int winsize, int iterations);
+  // All `iterations` of level li at once, each a whole-width sweep on one thread (sweep s on
+  // the thread of rank s mod threads counted from the level's lead), each following the one
+  // before down the rows (at least 2 threads); then the level's next lead from the threads'
+  // busy times.
+  void iterate_opencv_sweeps(size_t li, int m, int winsize, int iterations);
   // A box sweep's buffers in s: the ring of matrix rows w wide (room for either sweep's
   // ring), the vertical sums, box_rows_f64's scratch, the row pointers.
   static void grow_box_scratch(Scratch* s, int w, int m);
   // part_solved_ with room for either box split at the pool's thread count.
   void grow_part_counters();
-  // sweep_solved_ with room for `iterations` sweeps.
+  // sweep_solved_ with room for `iterations` sweeps, sweep_busy_ with one entry per thread.
   void grow_sweep_counters(int iterations);
   // Batch j of either sweep, on columns [lo, hi) of the matrix rows in a ring (ring(p, q):
   // plane p of matrix row q): at j == 0 the vertical sums' start from rows 0 .. m - 1, then
@@ -308,6 +328,11 @@ class FarnebackFlow {
   // horizontal running sums handed from one part to the next (BoxSpan::run).
   std::unique_ptr<std::atomic<int>[]> part_solved_;
   int part_solved_size_ = 0;
+  // Per level the thread that runs sweep 0 of iterate_opencv_sweeps, set_sweep_lead's thread
+  // (-1: none), and each thread's busy time in the last sweeps.
+  std::vector<int> sweep_lead_;
+  int lead_fixed_ = -1;
+  std::vector<SweepBusy> sweep_busy_;
   // Batches each sweep of iterate_opencv_sweeps has solved.
   std::unique_ptr<std::atomic<int>[]> sweep_solved_;
   int sweep_solved_size_ = 0;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -110,6 +111,54 @@ TEST(Farneback, TwoColumnPartsSplitAnywhereGiveTheReferenceBits) {
                            {got.v.data(), w, h, w}).ok());
     ASSERT_TRUE(ref == got) << "shift " << shift;
   }
+}
+
+// Whole sweeps with any thread leading (the default moves the lead to the thread measured
+// fastest): the same bits, at 2 and 3 threads, with 5 iterations (the lead runs one more
+// sweep than the others) and 4 (at 3 threads two of them one more).
+TEST(Farneback, WholeSweepsLedByAnyThreadGiveTheReferenceBits) {
+  const int w = 160, h = 128;
+  const auto a = texture(w, h, 0, 0, 6), b = texture(w, h, -0.9, 1.4, 6);
+  for (int iterations : {5, 4}) {
+    FarnebackParams p;
+    p.iterations = iterations;
+    const Flow ref = run(a, b, w, h, p, &farneback_rows_reference(), nullptr);
+    for (int threads : {2, 3}) {
+      ThreadPool pool(threads);
+      for (int lead = 0; lead < threads; ++lead) {
+        Flow got(w, h);
+        FarnebackFlow ff;
+        ff.set_thread_pool(&pool);
+        ff.set_box_split(FarnebackFlow::BoxSplit::kSweeps);
+        ff.set_sweep_lead(lead);
+        ASSERT_TRUE(ff.compute({a.data(), w, h, w}, {b.data(), w, h, w}, p, {got.u.data(), w, h, w},
+                               {got.v.data(), w, h, w}).ok());
+        ASSERT_TRUE(ref == got) << "threads " << threads << " lead " << lead << " iterations " << iterations;
+      }
+    }
+  }
+}
+
+// The lead goes to the thread with the least busy time per sweep once that is more than 3 %
+// below the lead's; threads that ran no sweep are not candidates.
+TEST(Farneback, SweepLeadMovesToTheFastestThreadPerSweep) {
+  using Busy = FarnebackFlow::SweepBusy;
+  const auto ms = [](double v) {
+    return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double, std::milli>(v));
+  };
+  // Lead 0 ran 3 sweeps in 9 ms (3 per sweep), thread 1 two in 5 (2.5): thread 1 leads.
+  EXPECT_EQ(FarnebackFlow::next_sweep_lead({Busy{ms(9), 3}, Busy{ms(5), 2}}, 0), 1);
+  // 2.95 per sweep against 3: under 3 % faster, the lead stays.
+  EXPECT_EQ(FarnebackFlow::next_sweep_lead({Busy{ms(9), 3}, Busy{ms(5.9), 2}}, 0), 0);
+  // The lead is the faster one: it stays.
+  EXPECT_EQ(FarnebackFlow::next_sweep_lead({Busy{ms(6), 3}, Busy{ms(5), 2}}, 0), 0);
+  EXPECT_EQ(FarnebackFlow::next_sweep_lead({Busy{ms(5), 2}, Busy{ms(9), 3}}, 1), 0);
+  // Three threads: the fastest of the others, not merely one faster than the lead.
+  EXPECT_EQ(FarnebackFlow::next_sweep_lead({Busy{ms(6), 2}, Busy{ms(2.8), 1}, Busy{ms(2.2), 1}}, 0), 2);
+  // A thread without sweeps (more threads than iterations) is never chosen.
+  EXPECT_EQ(FarnebackFlow::next_sweep_lead({Busy{ms(3), 1}, Busy{ms(0), 0}}, 0), 0);
+  // A lead out of range falls back to thread 0.
+  EXPECT_EQ(FarnebackFlow::next_sweep_lead({Busy{ms(3), 1}, Busy{ms(3), 1}}, 5), 0);
 }
 
 // Streaming with the thread count changing between frames: the previous frame's expansion,
