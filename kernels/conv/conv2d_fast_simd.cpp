@@ -470,49 +470,123 @@ inline void depthwise3x3_edge_columns(const float* row, int64_t ox0, int64_t w, 
   std::memcpy(ext + (lo - (ox0 - 1)), row + lo, static_cast<size_t>(hi - lo) * sizeof(float));
 }
 
-// The vectors of one output row of channel c from its three input rows (see depthwise3x3_sum).
+// The accumulators of one output vector of a row from its three input rows (rows[u] null
+// outside the image, its taps skipped unless kAllRows says none is), tap by tap as
+// depthwise3x3_sum: the first vector (from column 0: column -1 from a lane shift of the loaded
+// vector), a whole last vector (the column past the row from a lane shift), a partial last
+// vector (from ox0 >= 1, count < kW columns, loads inside the input: the right taps' lanes from
+// column ow on zeroed — lane count - 1 needs the zero past the row, the lanes from count on
+// read the next row's values, never stored), and any other vector whose taps reach past the
+// row (a zero-extended copy of its columns ox0 - 1 .. ox0 + kW).
+template <bool kAllRows>
+inline F depthwise3x3_first(const float* const* rows, const F* wv) {
+  F acc(0.0f);
+  for (int u = 0; u < 3; ++u) {
+    if (!kAllRows && !rows[u]) continue;
+    const F mid = F::load_unaligned(rows[u]);
+    acc = simd::fma_exact<Arch>(wv[u * 3], simd::shift_up_zero<Arch>(mid), acc);
+    acc = simd::fma_exact<Arch>(wv[u * 3 + 1], mid, acc);
+    acc = simd::fma_exact<Arch>(wv[u * 3 + 2], F::load_unaligned(rows[u] + 1), acc);
+  }
+  return acc;
+}
+
+template <bool kAllRows>
+inline F depthwise3x3_last(const float* const* rows, const F* wv, int64_t ox0) {
+  F acc(0.0f);
+  for (int u = 0; u < 3; ++u) {
+    if (!kAllRows && !rows[u]) continue;
+    const F mid = F::load_unaligned(rows[u] + ox0);
+    acc = simd::fma_exact<Arch>(wv[u * 3], F::load_unaligned(rows[u] + ox0 - 1), acc);
+    acc = simd::fma_exact<Arch>(wv[u * 3 + 1], mid, acc);
+    acc = simd::fma_exact<Arch>(wv[u * 3 + 2], simd::shift_down_zero<Arch>(mid), acc);
+  }
+  return acc;
+}
+
+template <bool kAllRows>
+inline F depthwise3x3_partial(const float* const* rows, const F* wv, int64_t ox0, int64_t count) {
+  alignas(64) static constexpr float kLane[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+  const auto inside = F::load_aligned(kLane) < F(static_cast<float>(count - 1));
+  F acc(0.0f);
+  for (int u = 0; u < 3; ++u) {
+    if (!kAllRows && !rows[u]) continue;
+    const float* r = rows[u] + ox0;
+    acc = simd::fma_exact<Arch>(wv[u * 3], F::load_unaligned(r - 1), acc);
+    acc = simd::fma_exact<Arch>(wv[u * 3 + 1], F::load_unaligned(r), acc);
+    acc = simd::fma_exact<Arch>(wv[u * 3 + 2], xsimd::select(inside, F::load_unaligned(r + 1), F(0.0f)), acc);
+  }
+  return acc;
+}
+
+template <bool kAllRows>
+inline F depthwise3x3_edge(const float* const* rows, const F* wv, int64_t ox0, int64_t ow) {
+  alignas(64) float ext[3][kW + 2];
+  const float* er[3];
+  for (int u = 0; u < 3; ++u) {
+    er[u] = rows[u] ? ext[u] : nullptr;
+    if (rows[u]) depthwise3x3_edge_columns(rows[u], ox0, ow, ext[u]);
+  }
+  F acc[1];
+  depthwise3x3_sum<1, kAllRows>(er, 0, wv, acc);
+  return acc[0];
+}
+
+// The row's last vector, from ox0 (ox0 < ow <= ox0 + kW): whole, partial with its loads inside
+// the input (x_end: where the readable input ends), or through the zero-extended copy.
+template <bool kAllRows>
+inline F depthwise3x3_tail(const float* const* rows, const F* wv, int64_t ox0, int64_t ow, const float* x_end) {
+  if (ox0 + kW == ow) return depthwise3x3_last<kAllRows>(rows, wv, ox0);
+  bool inside = ox0 >= 1;
+  for (int u = 0; u < 3; ++u)
+    if (rows[u] && rows[u] + ox0 + 1 + kW > x_end) inside = false;
+  if (inside) return depthwise3x3_partial<kAllRows>(rows, wv, ox0, ow - ox0);
+  return depthwise3x3_edge<kAllRows>(rows, wv, ox0, ow);
+}
+
+// A row of NV vectors (kW < ow <= NV kW, NV <= 4): all NV accumulators first, then their
+// bias, activation and stores together. One vector at a time, each vector's SiLU (18 dependent
+// instructions ending in a division) waited for the one before: on the rows of 40 and 20
+// columns of P4 and P5 (AVX-512) most of the row's time (README, eighteenth session). Five
+// vectors (P3's 80 columns) measured no faster this way. Not inlined into
+// depthwise3x3_row_taps: with the partial vector inlined there, the wide rows ran 10-20 %
+// slower in one A/B.
+template <bool kAllRows, int NV>
+[[gnu::noinline]] void depthwise3x3_short_row(const Conv2dFastArgs& a, int64_t c, const float* const* rows,
+                                              const F* wv, float* y_row, const float* x_end) {
+  const int64_t ow = a.s.ow;
+  F acc[NV];
+  acc[0] = depthwise3x3_first<kAllRows>(rows, wv);
+  if constexpr (NV > 2) {
+    F mid[NV - 2];
+    depthwise3x3_sum<NV - 2, kAllRows>(rows, kW - 1, wv, mid);
+    for (int j = 0; j < NV - 2; ++j) acc[j + 1] = mid[j];
+  }
+  acc[NV - 1] = depthwise3x3_tail<kAllRows>(rows, wv, (NV - 1) * kW, ow, x_end);
+  depthwise_store<NV>(a, c, acc, y_row, ow);
+}
+
+// The vectors of one output row of channel c from its three input rows (see depthwise3x3_sum);
+// x_end: the end of the readable input (the image's last channel ends there).
 template <bool kAllRows>
 inline void depthwise3x3_row_taps(const Conv2dFastArgs& a, int64_t c, const float* const* rows, const F* wv,
-                                  float* y_row) {
+                                  float* y_row, const float* x_end) {
   const int64_t ow = a.s.ow;
-  // The first vector (from column 0) and a whole last vector, where the row has more than one
-  // vector: the column past the row's end comes from a lane shift of the loaded vector.
-  const auto first_vector = [&]() {
-    F acc[1] = {F(0.0f)};
-    for (int u = 0; u < 3; ++u) {
-      if (!kAllRows && !rows[u]) continue;
-      const F mid = F::load_unaligned(rows[u]);
-      acc[0] = simd::fma_exact<Arch>(wv[u * 3], simd::shift_up_zero<Arch>(mid), acc[0]);
-      acc[0] = simd::fma_exact<Arch>(wv[u * 3 + 1], mid, acc[0]);
-      acc[0] = simd::fma_exact<Arch>(wv[u * 3 + 2], F::load_unaligned(rows[u] + 1), acc[0]);
-    }
+  if (ow <= kW) {
+    F acc[1] = {depthwise3x3_edge<kAllRows>(rows, wv, 0, ow)};
+    depthwise_store<1>(a, c, acc, y_row, ow);
+    return;
+  }
+  switch ((ow + kW - 1) / kW) {
+    case 2: return depthwise3x3_short_row<kAllRows, 2>(a, c, rows, wv, y_row, x_end);
+    case 3: return depthwise3x3_short_row<kAllRows, 3>(a, c, rows, wv, y_row, x_end);
+    case 4: return depthwise3x3_short_row<kAllRows, 4>(a, c, rows, wv, y_row, x_end);
+    default: break;
+  }
+  {
+    F acc[1] = {depthwise3x3_first<kAllRows>(rows, wv)};
     depthwise_store<1>(a, c, acc, y_row, kW);
-  };
-  const auto last_vector = [&](int64_t ox0) {
-    F acc[1] = {F(0.0f)};
-    for (int u = 0; u < 3; ++u) {
-      if (!kAllRows && !rows[u]) continue;
-      const F mid = F::load_unaligned(rows[u] + ox0);
-      acc[0] = simd::fma_exact<Arch>(wv[u * 3], F::load_unaligned(rows[u] + ox0 - 1), acc[0]);
-      acc[0] = simd::fma_exact<Arch>(wv[u * 3 + 1], mid, acc[0]);
-      acc[0] = simd::fma_exact<Arch>(wv[u * 3 + 2], simd::shift_down_zero<Arch>(mid), acc[0]);
-    }
-    depthwise_store<1>(a, c, acc, y_row + ox0, kW);
-  };
-  // Any other vector whose taps reach past the row: columns ox0 - 1 .. ox0 + kW, zero outside.
-  const auto edge = [&](int64_t ox0) {
-    alignas(64) float ext[3][kW + 2];
-    const float* er[3];
-    for (int u = 0; u < 3; ++u) {
-      er[u] = rows[u] ? ext[u] : nullptr;
-      if (rows[u]) depthwise3x3_edge_columns(rows[u], ox0, ow, ext[u]);
-    }
-    F acc[1];
-    depthwise3x3_sum<1, kAllRows>(er, 0, wv, acc);
-    depthwise_store<1>(a, c, acc, y_row + ox0, std::min<int64_t>(kW, ow - ox0));
-  };
-  if (ow > kW) first_vector();
-  else edge(0);
+  }
   // Inside: a vector from ox0 reads columns ox0 - 1 .. ox0 + kW. Four vectors at a time for
   // four independent fma chains, then one at a time.
   constexpr int kDwNv = 4;
@@ -527,12 +601,13 @@ inline void depthwise3x3_row_taps(const Conv2dFastArgs& a, int64_t c, const floa
     depthwise3x3_sum<1, kAllRows>(rows, ox0 - 1, wv, acc);
     depthwise_store<1>(a, c, acc, y_row + ox0, kW);
   }
-  if (ox0 < ow && ox0 + kW == ow) last_vector(ox0);
-  else if (ox0 < ow) edge(ox0);
+  F acc[1] = {depthwise3x3_tail<kAllRows>(rows, wv, ox0, ow, x_end)};
+  depthwise_store<1>(a, c, acc, y_row + ox0, ow - ox0);
 }
 
 // Output row oy of channel c (input plane x_chan) into y_row.
-void depthwise3x3_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const float* x_chan, float* y_row) {
+void depthwise3x3_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const float* x_chan, float* y_row,
+                      const float* x_end) {
   const Conv2dShape& s = a.s;
   const float* w = a.w + c * 9;
   const float* rows[3];
@@ -542,8 +617,8 @@ void depthwise3x3_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const floa
   }
   F wv[9];
   for (int k = 0; k < 9; ++k) wv[k] = F(w[k]);
-  if (rows[0] && rows[2]) depthwise3x3_row_taps<true>(a, c, rows, wv, y_row);
-  else depthwise3x3_row_taps<false>(a, c, rows, wv, y_row);
+  if (rows[0] && rows[2]) depthwise3x3_row_taps<true>(a, c, rows, wv, y_row, x_end);
+  else depthwise3x3_row_taps<false>(a, c, rows, wv, y_row, x_end);
 }
 
 // Offsets of the kw taps of a panel row (phase and index after stride de-interleaving).
@@ -562,7 +637,8 @@ void depthwise_rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64
   if (is_depthwise3x3_same(s)) {
     for (int64_t c = 0; c < s.oc; ++c)
       for (int64_t oy = row_begin; oy < row_end; ++oy)
-        depthwise3x3_row(a, c, oy, x_img + c * s.ih * s.iw, a.y + (n * s.oc + c) * plane + oy * s.ow);
+        depthwise3x3_row(a, c, oy, x_img + c * s.ih * s.iw, a.y + (n * s.oc + c) * plane + oy * s.ow,
+                         x_img + s.ic * s.ih * s.iw);
     return;
   }
   PanelRowCache cache(s, x_img, a.panel_len, panel);
@@ -762,7 +838,8 @@ void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw
         }
       if (direct) {
         for (int64_t oy = r0; oy < r1; ++oy)
-          depthwise3x3_row(dw, c, oy, x_img + c * s.ih * s.iw, buf + c * block + (oy - r0) * s.ow);
+          depthwise3x3_row(dw, c, oy, x_img + c * s.ih * s.iw, buf + c * block + (oy - r0) * s.ow,
+                           x_img + s.ic * s.ih * s.iw);
         continue;
       }
       cache.start_channel(c);
