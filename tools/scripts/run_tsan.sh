@@ -12,5 +12,5 @@ cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIRTRACK_WI
 cmake --build build-tsan --target test_engine test_flow >> build-tsan.log 2>&1 || { tail -50 build-tsan.log; exit 1; }
 export TSAN_OPTIONS="halt_on_error=1 exitcode=66"
 build-tsan/tests/test_engine --gtest_filter='ThreadPool.*:Session.RunsAConvGraphAndIsBitIdenticalAcrossThreadsAndRuns:Session.ProfileSplitsEachNodesTimeByThread:ResidualFusion.*'
-build-tsan/tests/test_flow --gtest_filter='Farneback.EveryIsaAndThreadCountGivesTheReferenceBits:Farneback.StreamingAcrossThreadCountsGivesThePairsBits'
+build-tsan/tests/test_flow --gtest_filter='Farneback.EveryIsaAndThreadCountGivesTheReferenceBits:Farneback.StreamingAcrossThreadCountsGivesThePairsBits:Farneback.WholeSweepsLedByAnyThreadGiveTheReferenceBits'
 echo "tsan: no data races reported"
