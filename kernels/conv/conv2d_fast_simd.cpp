@@ -422,11 +422,12 @@ void depthwise_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const int64_t
 // panel path copies each input row per channel first, and at the models' widths those copies
 // and their bookkeeping cost more than the fmas. A row's first vector (from column 0) and a
 // whole last vector get the column past the row's end by a lane shift with a zero shifted in
-// (simd::shift_up_zero / shift_down_zero); any other vector whose taps reach past the row (a
-// partial last one, a row narrower than a vector) reads a zero-extended copy of its kW + 2
-// columns. Same taps in the same order, the same zeros and the same skipped rows as
-// depthwise_row, so the same bits. (Moved into a header of templates on the architecture, the
-// same code ran 15-20 % slower; kept here.)
+// (simd::shift_up_zero / shift_down_zero); a partial last one loads in place, the lanes past
+// the row zeroed, where those loads stay inside the input; any other vector whose taps reach
+// past the row (a row narrower than a vector, the input's very last row) reads a
+// zero-extended copy of its kW + 2 columns. Same taps in the same order, the same zeros and
+// the same skipped rows as depthwise_row, so the same bits. (Moved into a header of templates
+// on the architecture, the same code ran 15-20 % slower; kept here.)
 bool is_depthwise3x3_same(const Conv2dShape& s) {
   return conv2d_is_depthwise(s) && s.kh == 3 && s.kw == 3 && s.stride_h == 1 && s.stride_w == 1 && s.dil_h == 1 &&
          s.dil_w == 1 && s.pad_top == 1 && s.pad_left == 1 && s.oh == s.ih && s.ow == s.iw;

@@ -101,9 +101,9 @@ class FarnebackFlow {
   }
 
   // With whole sweeps, the thread that runs sweep 0 (then every threads-th): by default, per
-  // level, the one measured fastest per sweep in the last call (see next_sweep_lead). This fixes it
-  // (`thread` in [0, threads), or -1 for the default; for tests — the flow's bits never
-  // depend on it).
+  // level, the one measured fastest per sweep in the last call (see next_sweep_lead). This
+  // fixes it (`thread` in [0, threads), or -1 for the default; for tests — the flow's bits
+  // never depend on it).
   void set_sweep_lead(int thread) { lead_fixed_ = thread; }
   // The lead the next call's sweeps take at pyramid level `level` (with none fixed).
   int sweep_lead(int level) const {
