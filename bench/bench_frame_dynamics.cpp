@@ -107,6 +107,23 @@ void BM_Farneback_irtrack_split(benchmark::State& state) {
 BENCHMARK(BM_Farneback_irtrack_split)->ArgNames({"threads", "opencv_sums", "split"})->ArgsProduct({{2}, {1}, {1, 2, 3}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Whole sweeps at 2 threads led by thread 0 (the caller), thread 1 (the pool's worker) or,
+// lead:2, by the thread measured fastest (the default, FarnebackFlow::next_sweep_lead). The
+// VM's two CPUs differ in speed for minutes at a time and the lead runs 3 of each level's 5
+// sweeps: the adaptive row should match the faster of the fixed ones (which one depends on
+// where the OS put the two threads in this run).
+void BM_Farneback_irtrack_lead(benchmark::State& state) {
+  if (!have_frames(state)) return;
+  FlowBench fb(state);
+  fb.flow.set_box_split(FarnebackFlow::BoxSplit::kSweeps);
+  fb.flow.set_sweep_lead(state.range(2) == 2 ? -1 : static_cast<int>(state.range(2)));
+  for (int i = 0; i < kWarmupCalls; ++i) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
+  for (auto _ : state) fb.flow.compute(fb.frame(true), fb.frame(false), fb.params, fb.pu(), fb.pv());
+  set_flow_counters(state, fb.w, fb.h);
+}
+BENCHMARK(BM_Farneback_irtrack_lead)->ArgNames({"threads", "opencv_sums", "lead"})->ArgsProduct({{2}, {1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The pair at 1 to 6 iterations (the paper's 5), the sweeps forced at 2 threads: how the
 // iterations share the threads. With whole sweeps one thread runs every other iteration, so an
 // odd count leaves one thread idle for the last sweep of each level: at 2 threads each odd
