@@ -66,6 +66,15 @@ void extend_row(float* e, int n, int r, bool reflect) {
   }
 }
 
+// wait_for_at_least(counter, value), the time it waited added to *waited (a thread's busy
+// time leaves its waits out); no clock read when the value is there already.
+void timed_wait(const std::atomic<int>& counter, int value, std::chrono::steady_clock::duration* waited) {
+  if (counter.load(std::memory_order_acquire) >= value) return;
+  const auto t = std::chrono::steady_clock::now();
+  wait_for_at_least(counter, value);
+  *waited += std::chrono::steady_clock::now() - t;
+}
+
 }  // namespace
 
 int FarnebackFlow::level_count(int width, int height, const FarnebackParams& p) {
@@ -493,11 +502,7 @@ void FarnebackFlow::iterate_opencv_box(int m, int winsize) {
         float* const out[5] = {ring(0, q), ring(1, q), ring(2, q), ring(3, q), ring(4, q)};
         update_matrix_row(q, out, lo, hi, blocks ? k : -1);
       }
-      if (k > 0 && part_solved_[k - 1].load(std::memory_order_acquire) < j + 1) {
-        const auto t = std::chrono::steady_clock::now();
-        wait_for_at_least(part_solved_[k - 1], j + 1);
-        waited += std::chrono::steady_clock::now() - t;
-      }
+      if (k > 0) timed_wait(part_solved_[k - 1], j + 1, &waited);
       const BoxSpan span{x0, x1, parts > 1 ? box_run_.data() + static_cast<ptrdiff_t>(j) * 5 * kBoxSolveRows : nullptr};
       box_batch(j, m, scale, ring, vsum, lo, hi, span, flow_row, s);
       if (parts > 1) part_solved_[k].store(j + 1, std::memory_order_release);
@@ -607,10 +612,10 @@ void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int ite
   // matrix rows read: it follows s down the image two batches behind, on another thread.
   // Sweep s runs on the thread of rank s mod threads counted from the level's lead (thread
   // lead + s mod threads), with that thread's ring and vertical sums, so no matrix row and no
-  // partial sum crosses cores, only flow rows (those s + 1 reads after s wrote them). One flow serves all sweeps: sweep s writes a row after making its matrix
-  // row, which it makes after sweep s - 1 wrote that row, so each row holds iteration s - 1's
-  // flow until sweep s has read it. Every sweep's operations are the one-thread sweep's: the
-  // same bits. With 5 iterations on 2 threads the lead runs 3 sweeps, the other 2 (the pair
+  // partial sum crosses cores, only flow rows (those s + 1 reads after s wrote them). One flow
+  // serves all sweeps: sweep s writes a row after making its matrix row, which it makes after
+  // sweep s - 1 wrote that row, so each row holds iteration s - 1's flow until sweep s has read
+  // it. Every sweep's operations are the one-thread sweep's: the same bits. With 5 iterations on 2 threads the lead runs 3 sweeps, the other 2 (the pair
   // took as long with 5 iterations as with 6), so the lead moves to the thread that ran its
   // sweeps fastest (next_sweep_lead: this VM's two CPUs differ). Two ways to give the second
   // thread part of the last sweep measured no faster (README, fifteenth session): making its
@@ -642,11 +647,7 @@ void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int ite
         for (int j = 0; j < batches; ++j) {
           // Sweep sw - 1 has solved the batches holding this batch's new matrix rows.
           const int need = std::min(batches, last_row(j) / kBoxSolveRows + 1);
-          if (sw > 0 && sweep_solved_[sw - 1].load(std::memory_order_acquire) < need) {
-            const auto t0 = std::chrono::steady_clock::now();
-            wait_for_at_least(sweep_solved_[sw - 1], need);
-            waited += std::chrono::steady_clock::now() - t0;
-          }
+          if (sw > 0) timed_wait(sweep_solved_[sw - 1], need, &waited);
           for (int q = last_row(j - 1) + 1; q <= last_row(j); ++q) {
             float* const out[5] = {ring(0, q), ring(1, q), ring(2, q), ring(3, q), ring(4, q)};
             update_matrix_row(q, out, 0, w);
