@@ -61,8 +61,8 @@ struct KernelOptions {
 
 // Where a view op's tensors lie inside one another (memory plan; see OpDef::views).
 struct ViewSpec {
-  bool inputs_in_output = false;  // true: Concat (inputs inside the output); false: Split
-  std::vector<int64_t> offsets;   // byte offset of each input (Concat) / output (Split)
+  bool inputs_in_output = false;  // true: Concat (inputs inside the output); false: Split, Slice
+  std::vector<int64_t> offsets;   // byte offset of each input (Concat) / output (Split, Slice)
 };
 
 struct OpDef {

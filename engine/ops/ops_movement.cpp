@@ -260,6 +260,25 @@ Status infer_slice(const Graph& g, const Node& n, std::vector<TensorType>* outs)
   return Status::Ok();
 }
 
+// The byte offset of a slice that is one contiguous range of its input, or -1: every axis
+// before the first cut axis has size 1, the cut axis has step 1 (or keeps one element), and
+// every axis after it is whole with step 1. (The C2f / C3k2 halves of a batch-1 NCHW tensor.)
+int64_t contiguous_slice_offset(const std::vector<int64_t>& dims, DType dt, const SlicePlan& p) {
+  const size_t r = dims.size();
+  size_t cut = 0;
+  while (cut < r && p.len[cut] == dims[cut] && (p.step[cut] == 1 || dims[cut] == 1)) ++cut;
+  if (cut == r) return 0;  // the whole input
+  for (size_t j = 0; j < cut; ++j)
+    if (dims[j] != 1) return -1;
+  if (p.len[cut] == 0 || (p.step[cut] != 1 && p.len[cut] != 1)) return -1;
+  int64_t inner = static_cast<int64_t>(dtype_size(dt));
+  for (size_t j = cut + 1; j < r; ++j) {
+    if (p.len[j] != dims[j] || (p.step[j] != 1 && dims[j] != 1)) return -1;
+    inner *= dims[j];
+  }
+  return p.start[cut] * inner;
+}
+
 class SliceKernel : public OpKernel {
  public:
   explicit SliceKernel(SlicePlan p) : p_(std::move(p)) {}
@@ -272,14 +291,28 @@ class SliceKernel : public OpKernel {
       ss[j] = st[j] * p_.step[static_cast<size_t>(j)];
     }
     const size_t es = dtype_size(in[0].dtype);
-    parallel_strided_copy(pool, es, out[0].shape, in[0].as<const uint8_t>() + off * static_cast<int64_t>(es), ss,
-                          out[0].as<uint8_t>());
+    const uint8_t* src = in[0].as<const uint8_t>() + off * static_cast<int64_t>(es);
+    // The plan placed a contiguous slice's output where it lies in the input (views_slice):
+    // nothing to copy. Only a contiguous slice can have src == dst with other data beside it.
+    if (src == out[0].as<uint8_t>()) return Status::Ok();
+    parallel_strided_copy(pool, es, out[0].shape, src, ss, out[0].as<uint8_t>());
     return Status::Ok();
   }
 
  private:
   SlicePlan p_;
 };
+
+bool views_slice(const Graph& g, const Node& n, ViewSpec* spec) {
+  SlicePlan p;
+  if (!slice_plan(g, n, &p).ok()) return false;
+  const TensorInfo* x = input_tensor(g, n, 0);
+  const int64_t at = contiguous_slice_offset(x->shape, x->dtype, p);
+  if (at < 0) return false;
+  spec->inputs_in_output = false;
+  spec->offsets.assign(1, at);
+  return true;
+}
 
 Status create_slice(const Graph& g, const Node& n, const KernelOptions&, std::unique_ptr<OpKernel>* out) {
   SlicePlan p;
@@ -424,7 +457,7 @@ Status create_gather(const Graph& g, const Node& n, const KernelOptions&, std::u
 void register_movement_ops(std::vector<OpDef>* ops) {
   ops->push_back({"Concat", infer_concat, create_concat, nullptr, nullptr, views_concat});
   ops->push_back({"Split", infer_split, create_split, nullptr, nullptr, views_split});
-  ops->push_back({"Slice", infer_slice, create_slice, nullptr});
+  ops->push_back({"Slice", infer_slice, create_slice, nullptr, nullptr, views_slice});
   ops->push_back({"Transpose", infer_transpose, create_transpose, nullptr});
   ops->push_back({"Expand", infer_expand, create_expand, nullptr});
   ops->push_back({"Gather", infer_gather, create_gather, nullptr});

@@ -47,9 +47,10 @@ MemoryPlan plan_memory(const Graph& g, bool share, const std::vector<NodeIo>* io
     stored[i] = 1;
   }
   // Aliases form a forest: parent[t] >= 0 puts t's bytes at byte rel[t] inside its parent's.
-  // View links (Split outputs inside their input, Concat inputs inside their output) and
-  // in-place links (an output over the input that dies at its node, rel 0) both join a
-  // group; a group is placed as one block, live over the union of its members' lifetimes.
+  // View links (Split and contiguous Slice outputs inside their input, Concat inputs inside
+  // their output) and in-place links (an output over the input that dies at its node, rel 0)
+  // both join a group; a group is placed as one block, live over the union of its members'
+  // lifetimes.
   std::vector<int64_t> parent(nt, -1), rel(nt, 0);
   std::vector<char> has_children(nt, 0), view_link(nt, 0), is_input(nt, 0);
   for (int32_t id : g.inputs) is_input[static_cast<size_t>(id)] = 1;
@@ -75,7 +76,7 @@ MemoryPlan plan_memory(const Graph& g, bool share, const std::vector<NodeIo>* io
     ViewSpec v;
     if (d->views && d->views(g, n, &v)) {
       if (!v.inputs_in_output) {
-        // Split: each fresh output becomes a slice of the input.
+        // Split, Slice: each fresh output becomes a piece of the input.
         const int32_t x = n.inputs.empty() ? -1 : n.inputs[0];
         if (x < 0 || !stored[static_cast<size_t>(x)]) continue;
         for (size_t j = 0; j < n.outputs.size() && j < v.offsets.size(); ++j)
@@ -125,8 +126,8 @@ MemoryPlan plan_memory(const Graph& g, bool share, const std::vector<NodeIo>* io
     bool under_view = false;
     for (size_t t = a; parent[t] >= 0; t = static_cast<size_t>(parent[t])) under_view = under_view || view_link[t];
     if (under_view) continue;
-    // Pieces placed inside a (Concat inputs, Split outputs) must all be dead before this node:
-    // then the bytes hold only a, read here for the last time (a Concat output reshaped).
+    // Pieces placed inside a (Concat inputs, Split / Slice outputs) must all be dead before this
+    // node: then the bytes hold only a, read here for the last time (a Concat output reshaped).
     bool piece_alive = false;
     for (size_t t = 0; has_children[a] && t < nt && !piece_alive; ++t) {
       if (t == a || !stored[t] || last[t] < k) continue;

@@ -6,8 +6,9 @@
 // the lowest 64-byte aligned offset that overlaps no live-interval neighbour), as TFLite's
 // arena planner does. In-place ops (OpDef::inplace: elementwise ops, activations, reshapes)
 // let their output take over an input that dies at that node, so the pair is one block and
-// a reshape's copy disappears. `share = false` gives every tensor its own bytes (for
-// --dump-all).
+// a reshape's copy disappears. View ops (OpDef::views: Split, contiguous Slices, Concat) place
+// their pieces inside the whole, so their copies disappear too. `share = false` gives every
+// tensor its own bytes (for --dump-all).
 #pragma once
 
 #include <cstddef>
@@ -25,7 +26,7 @@ struct MemoryPlan {
   size_t arena_bytes = 0;       // the peak: bytes the arena needs
   size_t unshared_bytes = 0;    // what the same tensors would take without sharing
   int in_place = 0;             // outputs that took over their input's bytes (in-place ops)
-  int views = 0;                // Split outputs / Concat inputs placed inside their whole
+  int views = 0;                // Split / Slice outputs, Concat inputs placed inside their whole
   size_t live_peak_bytes = 0;   // the most bytes live at one step (no placement needs less)
   int live_peak_step = -1;      // that step's node index (-1: before the first node)
 };

@@ -2,6 +2,8 @@
 // in-place op's output takes over the input that dies at it, never a graph input's bytes.
 #include <gtest/gtest.h>
 
+#include <cstdint>
+
 #include "engine/runtime/memory_plan.h"
 #include "tests/engine/graph_builder.h"
 
@@ -163,6 +165,79 @@ TEST(MemoryPlan, SplitAndConcatPiecesAreViewsOfOneBlock) {
   EXPECT_TRUE(off(z) >= off(out) + 192 || off(z) + 192 <= off(out));
   // No views without sharing.
   EXPECT_EQ(0, plan_memory(p.g, false).views);
+}
+
+// Slice(x, starts, ends, axes[, steps]) with constant index inputs.
+Node& slice(PlanGraph* p, int32_t x, int32_t y, std::vector<int64_t> starts, std::vector<int64_t> ends,
+            std::vector<int64_t> axes, std::vector<int64_t> steps = {}) {
+  const std::string k = std::to_string(p->g.tensors.size());
+  const auto n = static_cast<int64_t>(starts.size());
+  std::vector<int32_t> in{x, iconst(&p->g, "s" + k, {n}, starts), iconst(&p->g, "e" + k, {n}, ends),
+                          iconst(&p->g, "a" + k, {n}, axes)};
+  if (!steps.empty()) in.push_back(iconst(&p->g, "p" + k, {n}, steps));
+  return node(&p->g, "Slice", in, {y});
+}
+
+TEST(MemoryPlan, ContiguousSlicesAreViewsOfTheirInput) {
+  // The C2f pattern as exported with Slices: y = cv1(x); a = y[:, :2]; b = y[:, 2:];
+  // m = f(b); out = Concat(a, b, m).
+  PlanGraph p;
+  const int32_t x = input(&p.g, "x", {1, 4, 8});
+  const int32_t y = p.t("y", {1, 4, 8}), a = p.t("a", {1, 2, 8}), b = p.t("b", {1, 2, 8}), m = p.t("m", {1, 2, 8});
+  const int32_t out = p.t("out", {1, 6, 8}), z = p.t("z", {1, 6, 8});
+  node(&p.g, "Softmax", {x}, {y});
+  slice(&p, y, a, {0}, {2}, {1});
+  slice(&p, y, b, {2}, {INT64_MAX}, {-2});  // clamped end, negative axis
+  node(&p.g, "Softmax", {b}, {m});
+  node(&p.g, "Concat", {a, b, m}, {out}).attributes["axis"] = integer(1);
+  node(&p.g, "Softmax", {out}, {z});
+  output(&p.g, z, {1, 6, 8});
+  const MemoryPlan plan = plan_memory(p.g, true);
+  auto off = [&](int32_t id) { return plan.offset[static_cast<size_t>(id)]; };
+  EXPECT_EQ(off(y), off(out));
+  EXPECT_EQ(off(a), off(out));
+  EXPECT_EQ(off(b), off(out) + 64);
+  EXPECT_EQ(off(m), off(out) + 128);
+  EXPECT_EQ(5, plan.views);  // a, b (Slices) and the three Concat inputs
+  EXPECT_EQ(0, plan_memory(p.g, false).views);
+}
+
+TEST(MemoryPlan, SlicesThatAreNotOneRangeKeepTheirOwnBytes) {
+  struct Case {
+    const char* what;
+    std::vector<int64_t> in_shape, out_shape, starts, ends, axes, steps;
+  };
+  const Case cases[] = {
+      {"batch 2, cut on axis 1", {2, 4, 8}, {2, 2, 8}, {0}, {2}, {1}, {}},
+      {"cut on the last axis", {1, 4, 8}, {1, 4, 4}, {2}, {6}, {2}, {}},
+      {"step 2", {1, 4, 8}, {1, 2, 8}, {0}, {4}, {1}, {2}},
+      {"reversed", {1, 4, 8}, {1, 4, 8}, {-1}, {INT64_MIN}, {1}, {-1}},
+      {"empty", {1, 4, 8}, {1, 0, 8}, {3}, {1}, {1}, {}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    PlanGraph p;
+    const int32_t x = input(&p.g, "x", c.in_shape);
+    const int32_t y = p.t("y", c.in_shape), s = p.t("s", c.out_shape), z = p.t("z", c.out_shape);
+    node(&p.g, "Softmax", {x}, {y});
+    slice(&p, y, s, c.starts, c.ends, c.axes, c.steps);
+    node(&p.g, "Softmax", {s}, {z});
+    output(&p.g, z, c.out_shape);
+    EXPECT_EQ(0, plan_memory(p.g, true).views);
+  }
+  {
+    // One row of a batch-2 tensor, the rest whole: a single range at an offset.
+    PlanGraph p;
+    const int32_t x = input(&p.g, "x", {2, 4, 8});
+    const int32_t y = p.t("y", {2, 4, 8}), s = p.t("s", {1, 4, 8}), z = p.t("z", {1, 4, 8});
+    node(&p.g, "Softmax", {x}, {y});
+    slice(&p, y, s, {1}, {2}, {0});
+    node(&p.g, "Softmax", {s}, {z});
+    output(&p.g, z, {1, 4, 8});
+    const MemoryPlan plan = plan_memory(p.g, true);
+    EXPECT_EQ(1, plan.views);
+    EXPECT_EQ(plan.offset[static_cast<size_t>(y)] + 4 * 8 * 4, plan.offset[static_cast<size_t>(s)]);
+  }
 }
 
 TEST(MemoryPlan, ConcatStaysACopyWhenPiecesCannotBeViews) {

@@ -133,6 +133,49 @@ TEST(Session, RunsAConvGraphAndIsBitIdenticalAcrossThreadsAndRuns) {
   EXPECT_GT(s.arena_bytes(), 0u);
 }
 
+// x [1, 4, 12, 10] -> Sigmoid -> t; a = t[:, 1:3] (a view of t in the plan); w = t[:, :, ::2]
+// (a copy); y = Concat(Sigmoid(a), a) along the channels, z = w + 1.
+TEST(Session, SliceViewsGiveTheSlicedValues) {
+  Graph g;
+  const int32_t x = input(&g, "images", {1, 4, 12, 10});
+  const int32_t t = activation(&g, "t"), a = activation(&g, "a"), w = activation(&g, "w"), sa = activation(&g, "sa");
+  const int32_t y = activation(&g, "y"), z = activation(&g, "z"), one = fconst(&g, "one", {1}, {1.0f});
+  node(&g, "Sigmoid", {x}, {t});
+  node(&g, "Slice", {t, iconst(&g, "s1", {1}, {1}), iconst(&g, "e1", {1}, {3}), iconst(&g, "a1", {1}, {1})}, {a});
+  node(&g, "Slice",
+       {t, iconst(&g, "s2", {1}, {0}), iconst(&g, "e2", {1}, {10}), iconst(&g, "a2", {1}, {3}),
+        iconst(&g, "p2", {1}, {2})},
+       {w});
+  node(&g, "Sigmoid", {a}, {sa});
+  node(&g, "Concat", {sa, a}, {y}).attributes["axis"] = integer(1);
+  node(&g, "Add", {w, one}, {z});
+  output(&g, y, {1, 4, 12, 10});
+  output(&g, z, {1, 4, 12, 5});
+  const auto xv = random_vec(4 * 12 * 10, 21);
+  for (int threads : {1, 2}) {
+    Session s;
+    SessionOptions o;
+    o.threads = threads;
+    ASSERT_TRUE(s.load_graph(g, o).ok());
+    EXPECT_GE(s.memory_plan().views, 1);  // a inside t (and Concat's inputs inside y)
+    ASSERT_TRUE(s.set_input(0, DType::kFloat32, {1, 4, 12, 10}, xv.data()).ok());
+    ASSERT_TRUE(s.run().ok());
+    const float* yv = static_cast<const float*>(s.output_data(0));
+    const float* zv = static_cast<const float*>(s.output_data(1));
+    const auto sig = [](float v) { return 1.0f / (1.0f + std::exp(-v)); };
+    for (int64_t c = 0; c < 4; ++c)
+      for (int64_t i = 0; i < 120; ++i) {
+        const float tv = sig(xv[static_cast<size_t>((1 + c % 2) * 120 + i)]);
+        // Sigmoid's kernel is not std::exp: compare to within a few ulps.
+        EXPECT_NEAR(yv[c * 120 + i], c < 2 ? sig(tv) : tv, 1e-6f) << c << " " << i;
+      }
+    for (int64_t c = 0; c < 4; ++c)
+      for (int64_t r = 0; r < 12; ++r)
+        for (int64_t q = 0; q < 5; ++q)
+          EXPECT_NEAR(zv[(c * 12 + r) * 5 + q], sig(xv[static_cast<size_t>((c * 12 + r) * 10 + 2 * q)]) + 1.0f, 1e-6f);
+  }
+}
+
 TEST(Session, ArenaLimitIsAnError) {
   Session s;
   SessionOptions o;

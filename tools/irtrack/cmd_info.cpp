@@ -69,7 +69,7 @@ int cmd_info(int argc, char** argv) {
   std::printf("  FLOPs per run: %lld (%.3f G; multiply-add = 2)\n", static_cast<long long>(s.flops()),
               static_cast<double>(s.flops()) * 1e-9);
   const MemoryPlan& plan = s.memory_plan();
-  std::printf("  arena: %zu bytes peak (%zu without sharing; %d ops in place, %d Concat/Split pieces placed as views)\n",
+  std::printf("  arena: %zu bytes peak (%zu without sharing; %d ops in place, %d Concat/Split/Slice pieces placed as views)\n",
               s.arena_bytes(), plan.unshared_bytes, plan.in_place, plan.views);
   if (plan.live_peak_step >= 0 && plan.live_peak_step < static_cast<int>(g.nodes.size()))
     std::printf("  most bytes live at one step: %zu, at node '%s'\n", plan.live_peak_bytes,
