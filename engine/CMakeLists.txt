@@ -18,6 +18,7 @@ add_library(irtrack_engine STATIC
   ops/ops_movement.cpp
   ops/ops_conv.cpp
   ops/ops_nn.cpp
+  runtime/anchor_concat_fusion.cpp
   runtime/asff_fusion.cpp
   runtime/dfl_fusion.cpp
   runtime/conv_fusion.cpp

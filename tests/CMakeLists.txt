@@ -54,6 +54,7 @@ irtrack_test(test_engine
   engine/test_asff_fusion.cpp
   engine/test_node_graph.cpp
   engine/test_activation_fast.cpp
+  engine/test_anchor_concat_fusion.cpp
   engine/test_dfl_fusion.cpp
   engine/test_winograd.cpp
   engine/test_thread_pool.cpp)

@@ -66,7 +66,9 @@ void apply_dfl_io(const std::vector<FusedDfl>& chains, std::vector<NodeIo>* io) 
   for (const FusedDfl& f : chains) {
     for (int s : f.silent) (*io)[static_cast<size_t>(s)] = NodeIo();
     NodeIo& r = (*io)[static_cast<size_t>(f.run_at)];
-    r.inputs = {f.x, f.weight, f.bias};
+    r.inputs = f.pieces.empty() ? std::vector<int32_t>{f.x} : f.pieces;
+    r.inputs.push_back(f.weight);
+    r.inputs.push_back(f.bias);
     r.outputs = {f.out};
   }
 }
@@ -75,21 +77,30 @@ namespace {
 
 class DflKernel : public OpKernel {
  public:
-  explicit DflKernel(const DflTable* fast) : fast_(fast) {}
+  // pieces: how many inputs hold the anchors (1: x itself).
+  DflKernel(const DflTable* fast, size_t pieces) : fast_(fast), pieces_(pieces) {}
   Status run(const TensorRef* in, size_t, const TensorRef* out, size_t, ThreadPool* pool) override {
     const NdShape& ys = out[0].shape;  // [B, 1, S, A]
-    DflArgs a;
-    a.x = in[0].as<const float>();
-    a.w = in[1].as<const float>();
-    a.bias = in[2].data ? in[2].as<const float>() : nullptr;
-    a.out = out[0].as<float>();
-    a.bins = in[1].shape.d[1];
-    a.anchors = ys.d[3];
-    const int64_t rows = ys.d[0] * ys.d[2];
-    // Every output is computed on its own: any split of the rows gives the same bits.
+    const TensorRef& w = in[pieces_];
+    const TensorRef& bias = in[pieces_ + 1];
+    const int64_t rows = ys.d[0] * ys.d[2], anchors = ys.d[3];
+    // Every output is computed on its own: any split of the rows gives the same bits. A row
+    // runs over every piece's anchors (pieces: batch 1), so the threads' shares stay equal.
     auto body = [&](size_t b, size_t e, int) {
-      if (fast_) fast_->rows(a, static_cast<int64_t>(b), static_cast<int64_t>(e));
-      else dfl_reference(a, static_cast<int64_t>(b), static_cast<int64_t>(e));
+      int64_t at = 0;  // the piece's first anchor in the output
+      for (size_t i = 0; i < pieces_; ++i) {
+        DflArgs a;
+        a.x = in[i].as<const float>();
+        a.w = w.as<const float>();
+        a.bias = bias.data ? bias.as<const float>() : nullptr;
+        a.bins = w.shape.d[1];
+        a.anchors = pieces_ == 1 ? anchors : in[i].shape.d[2] * in[i].shape.d[3];
+        a.out = out[0].as<float>() + at;
+        a.out_stride = anchors;
+        if (fast_) fast_->rows(a, static_cast<int64_t>(b), static_cast<int64_t>(e));
+        else dfl_reference(a, static_cast<int64_t>(b), static_cast<int64_t>(e));
+        at += a.anchors;
+      }
     };
     if (!pool || pool->threads() == 1 || rows < 2) body(0, static_cast<size_t>(rows), 0);
     else pool->parallel_for(static_cast<size_t>(rows), body);
@@ -98,12 +109,13 @@ class DflKernel : public OpKernel {
 
  private:
   const DflTable* fast_;
+  size_t pieces_;
 };
 
 }  // namespace
 
-std::unique_ptr<OpKernel> create_dfl_kernel(const Graph&, const FusedDfl&) {
-  return std::unique_ptr<OpKernel>(new DflKernel(dfl_table(active_isa())));
+std::unique_ptr<OpKernel> create_dfl_kernel(const Graph&, const FusedDfl& f) {
+  return std::unique_ptr<OpKernel>(new DflKernel(dfl_table(active_isa()), f.pieces.empty() ? 1 : f.pieces.size()));
 }
 
 }  // namespace irtrack

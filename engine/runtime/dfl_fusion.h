@@ -18,6 +18,10 @@ namespace irtrack {
 
 struct FusedDfl {
   int32_t x = -1;        // the Reshape's input [B, S * R, A]
+  // When not empty (anchor_concat_fusion.h): x is never stored; the chain reads its anchors
+  // from these pieces instead, one per head level, [1, S * R, H_i, W_i] each, the levels'
+  // H_i * W_i anchors one after another along A (batch 1).
+  std::vector<int32_t> pieces;
   int32_t weight = -1;   // the Conv's weights [1, R, 1, 1]
   int32_t bias = -1;     // its bias [1], or -1
   int32_t out = -1;      // the Conv's output [B, 1, S, A]
@@ -33,7 +37,7 @@ std::vector<FusedDfl> find_dfl_chains(const Graph& g, const KernelOptions& optio
 // The step reads and writes of the fused chains (io holds one entry per node).
 void apply_dfl_io(const std::vector<FusedDfl>& chains, std::vector<NodeIo>* io);
 
-// The kernel of one chain: inputs x, weight, bias (or none); output out.
+// The kernel of one chain: inputs x (or the pieces), weight, bias (or none); output out.
 std::unique_ptr<OpKernel> create_dfl_kernel(const Graph& g, const FusedDfl& f);
 
 }  // namespace irtrack

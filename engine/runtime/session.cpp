@@ -9,6 +9,7 @@
 #include "engine/graph/shape_inference.h"
 #include "engine/ops/conv_layers.h"
 #include "engine/ops/op_support.h"
+#include "engine/runtime/anchor_concat_fusion.h"
 #include "engine/runtime/asff_fusion.h"
 #include "engine/runtime/dfl_fusion.h"
 #include "engine/runtime/residual_fusion.h"
@@ -133,15 +134,18 @@ Status Session::prepare() {
   k.threads = options_.threads;
   k.winograd = options_.winograd;
   // Fusions change what a step reads and writes; kept intermediates (--dump-all) need every
-  // tensor, so they turn fusion off. Four fusions: depthwise + 1x1 (conv_fusion.h), the
-  // ASFF weighted sums (asff_fusion.h), the head's DFL decoding (dfl_fusion.h) and residual
-  // Adds into the Conv before them (residual_fusion.h).
+  // tensor, so they turn fusion off. Five fusions: depthwise + 1x1 (conv_fusion.h), the
+  // ASFF weighted sums (asff_fusion.h), the head's DFL decoding (dfl_fusion.h), which reads
+  // the levels' box maps in place of the head's anchor Concat (anchor_concat_fusion.h), and
+  // residual Adds into the Conv before them (residual_fusion.h).
   const bool fuse = options_.kernels == KernelSet::kFast && !options_.keep_intermediates;
   const std::vector<FusedConvPair> fused = fuse ? find_depthwise_pointwise_pairs(g, k) : std::vector<FusedConvPair>();
   const std::vector<FusedWeightedSum> sums = fuse ? find_weighted_sums(g) : std::vector<FusedWeightedSum>();
   std::vector<NodeIo> io = fused_node_io(g, fused);
   apply_weighted_sum_io(sums, &io);
-  const std::vector<FusedDfl> dfl = fuse ? find_dfl_chains(g, k) : std::vector<FusedDfl>();
+  std::vector<FusedDfl> dfl = fuse ? find_dfl_chains(g, k) : std::vector<FusedDfl>();
+  const std::vector<FusedAnchorConcat> anchor_concats = fuse ? find_anchor_concats(g, &dfl) : std::vector<FusedAnchorConcat>();
+  apply_anchor_concat_io(anchor_concats, &io);
   apply_dfl_io(dfl, &io);
   const std::vector<FusedResidualAdd> residuals = fuse ? find_residual_adds(g, k, io) : std::vector<FusedResidualAdd>();
   apply_residual_add_io(g, residuals, &io);
@@ -149,6 +153,7 @@ Status Session::prepare() {
   std::vector<int> fused_sum(g.nodes.size(), -1);  // node -> its weighted sum, at the last Add
   std::vector<int> fused_dfl(g.nodes.size(), -1);  // node -> its DFL chain, at the Conv
   std::vector<int> fused_residual(g.nodes.size(), -1);  // node -> its residual Add, at the Conv
+  std::vector<char> class_concat(g.nodes.size(), 0);     // the anchor concats' Split nodes
   std::vector<char> fused_away(g.nodes.size(), 0);
   for (size_t i = 0; i < fused.size(); ++i) {
     const FusedConvPair& p = fused[i];
@@ -167,6 +172,10 @@ Status Session::prepare() {
   for (size_t i = 0; i < residuals.size(); ++i) {
     fused_residual[static_cast<size_t>(residuals[i].conv)] = static_cast<int>(i);
     fused_away[static_cast<size_t>(residuals[i].add)] = 1;
+  }
+  for (const FusedAnchorConcat& f : anchor_concats) {
+    class_concat[static_cast<size_t>(f.run_at)] = 1;
+    for (int q : f.silent) fused_away[static_cast<size_t>(q)] = 1;
   }
   plan_ = plan_memory(g, !options_.keep_intermediates, &io);
   if (options_.max_arena_bytes && plan_.arena_bytes > options_.max_arena_bytes)
@@ -193,6 +202,8 @@ Status Session::prepare() {
       s.kernel = create_weighted_sum_kernel(g, sums[static_cast<size_t>(fused_sum[node])]);
     } else if (fused_dfl[node] >= 0) {
       s.kernel = create_dfl_kernel(g, dfl[static_cast<size_t>(fused_dfl[node])]);
+    } else if (class_concat[node]) {
+      s.kernel = create_anchor_class_concat_kernel();
     } else if (fused_residual[node] >= 0) {
       IRTRACK_RETURN_IF_ERROR(create_conv_residual_add(
           g, n, residuals[static_cast<size_t>(fused_residual[node])].residual_first, k, &s.kernel));

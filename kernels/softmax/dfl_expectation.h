@@ -22,9 +22,12 @@ struct DflArgs {
   const float* x = nullptr;     // [B][S * R][A]
   const float* w = nullptr;     // [R]
   const float* bias = nullptr;  // one value, or null
-  float* out = nullptr;         // [B][S][A]
+  float* out = nullptr;         // [B][S][A], rows out_stride apart
   int64_t bins = 0;             // R, 1..kMaxDflBins
   int64_t anchors = 0;          // A
+  int64_t out_stride = 0;       // floats from one output row to the next; 0: A (a piece of a
+                                // wider output when larger: one level's anchors of the head's)
+  int64_t out_row_stride() const { return out_stride ? out_stride : anchors; }
 };
 
 // Anchor p of row `row` (row = b * S + s), the reference's operations (SIMD tails use it too).
@@ -45,7 +48,7 @@ inline float dfl_reference_anchor(const DflArgs& a, int64_t row, int64_t p) {
   return acc;
 }
 
-// Rows [row_begin, row_end) of the B * S rows of A anchors.
+// Rows [row_begin, row_end) of the B * S rows of A anchors; row `row` into out + row * out_row_stride().
 void dfl_reference(const DflArgs& a, int64_t row_begin, int64_t row_end);
 
 struct DflTable {

@@ -20,7 +20,7 @@ void rows(const DflArgs& a, int64_t row_begin, int64_t row_end) {
   const int64_t r = a.bins, n = a.anchors;
   for (int64_t row = row_begin; row < row_end; ++row) {
     const float* x = a.x + row * r * n;
-    float* o = a.out + row * n;
+    float* o = a.out + row * a.out_row_stride();
     int64_t p = 0;
     for (; p + kW <= n; p += kW) {
       F m = F::load_unaligned(x + p);

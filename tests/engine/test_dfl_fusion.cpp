@@ -79,6 +79,18 @@ TEST(DflExpectation, SimdAndReferenceEqualTheSeparateNodesOnEveryIsa) {
           ASSERT_EQ(0, std::memcmp(want.data(), got.data(), want.size() * sizeof(float)))
               << isa_name(isa) << " bins " << r << " anchors " << a << " bias " << with_bias;
           EXPECT_EQ(got[want.size()], 12345.0f);
+          // The same rows as a piece of a wider output (rows a + 5 apart): the gaps untouched.
+          d.out_stride = a + 5;
+          std::vector<float> wide(static_cast<size_t>(b * s * (a + 5)), 12345.0f);
+          d.out = wide.data();
+          if (t) t->rows(d, 0, b * s);
+          else dfl_reference(d, 0, b * s);
+          for (int64_t row = 0; row < b * s; ++row) {
+            ASSERT_EQ(0, std::memcmp(&want[static_cast<size_t>(row * a)], &wide[static_cast<size_t>(row * (a + 5))],
+                                     static_cast<size_t>(a) * sizeof(float)))
+                << isa_name(isa) << " strided row " << row;
+            for (int64_t q = a; q < a + 5; ++q) ASSERT_EQ(wide[static_cast<size_t>(row * (a + 5) + q)], 12345.0f);
+          }
         }
   }
   EXPECT_GT(tested, 1) << "no SIMD ISA available";
