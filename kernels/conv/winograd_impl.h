@@ -101,11 +101,21 @@ inline void output_transform_1d(const typename Ops::V* in, int is, typename Ops:
 
 // Splits count * M consecutive floats into M phase rows kPhase apart, from entry `at`:
 // ph[q * kPhase + at + l] = src[l * M + q] for l < count; in groups of 16 entries through
-// Ops::split16 where the ISA has a shuffle for it (Ops::kSplit16) and there are 16.
+// Ops::split16 where the ISA has a shuffle for it (Ops::kSplit16) and there are 16. Fewer
+// than 16 take one group too where `wide` says 16 * M floats from src are readable (entries
+// at + count .. at + 15 then get other values: the caller's next run, or lanes whose results
+// are never stored, overwrite or ignore them; phase rows hold at least at + 16 entries). A
+// block's runs are often that short where a tile row ends inside it (F(6x6) on 160 columns:
+// runs of 8 and 12 lanes), and their strided scalar copies took ~14 % of the layer (perf).
 template <class Ops, int M, int kPhase>
-inline void split_phases(const float* __restrict src, int64_t count, int64_t at, float* __restrict ph) {
+inline void split_phases(const float* __restrict src, int64_t count, int64_t at, float* __restrict ph,
+                         bool wide = false) {
   int64_t l = 0;
   if constexpr (Ops::kSplit16) {
+    if (count < 16 && wide) {
+      Ops::template split16<M>(src, ph + at, kPhase);
+      return;
+    }
     if (count >= 16) {
       for (; l + 16 <= count; l += 16) Ops::template split16<M>(src + l * M, ph + at + l, kPhase);
       // The rest as one last group that overlaps the one before (rewriting equal values).
@@ -161,7 +171,7 @@ inline void product_block(const float* u, const float* vk, int64_t ic, float* ou
 struct ScratchLayout {
   int64_t vstride, mstride, v_floats, m_floats, line_floats, phase_floats;
   ScratchLayout(const Conv2dShape& s, int m, int tb, int mr) {
-    const int64_t a = m + 2, p = a * a, ocp = (s.oc + mr - 1) / mr * mr, phase = tb + 2;
+    const int64_t a = m + 2, p = a * a, ocp = (s.oc + mr - 1) / mr * mr, phase = tb + 16;
     vstride = s.ic * tb + 16;
     mstride = ocp * tb + 16;
     v_floats = p * vstride;
@@ -205,7 +215,9 @@ template <class Ops, int M, int NVMAX>
 void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t ty_end, float* scratch) {
   using V = typename Ops::V;
   constexpr int A = M + 2, P = A * A, W = Ops::kWidth, TB = NVMAX * W, MR = Ops::kMr;
-  constexpr int kPhase = TB + 2;  // entries per phase row (a run's last lane reads one past it)
+  // Entries per phase row: a run's last lane reads one past it, and split_phases may write a
+  // group of 16 from any lane.
+  constexpr int kPhase = TB + 16;
   const Conv2dShape& s = g.s;
   const int64_t tw = (s.ow + M - 1) / M, nb = (s.oc + MR - 1) / MR;
   const int64_t plane = s.ih * s.iw;
@@ -290,16 +302,18 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
           // copies the compiler vectorises); edge runs too where the columns they read past
           // the row stay inside this image's input (neighbouring rows: finite or not, they
           // are then overwritten with the zero padding); else through a zero-padded copy.
+          const int64_t off = (row - x_img) + x0;  // the run's entry 0 in this image's input
+          const bool wide = off >= 0 && off + 16 * M <= image_floats;
           if (lo == 0 && hi == cols) {
-            split_phases<Ops, M, kPhase>(row + x0, count, run.lane, ph);
-          } else if (const int64_t off = (row - x_img) + x0; off >= 0 && off + cols <= image_floats) {
-            split_phases<Ops, M, kPhase>(row + x0, count, run.lane, ph);
+            split_phases<Ops, M, kPhase>(row + x0, count, run.lane, ph, wide);
+          } else if (off >= 0 && off + cols <= image_floats) {
+            split_phases<Ops, M, kPhase>(row + x0, count, run.lane, ph, wide);
             zero_outside_phases<M, kPhase>(lo, hi, count, run.lane, ph);
           } else {
             std::fill(line, line + lo, 0.0f);
             std::copy(row + (x0 + lo), row + (x0 + hi), line + lo);
             std::fill(line + hi, line + cols, 0.0f);
-            split_phases<Ops, M, kPhase>(line, count, run.lane, ph);
+            split_phases<Ops, M, kPhase>(line, count, run.lane, ph, true);  // line: kPhase * M >= 16 * M floats
           }
         }
       }
