@@ -13,14 +13,6 @@ const TensorInfo& info(const Graph& g, int32_t t) { return g.tensors[static_cast
 
 bool is_f32(const Graph& g, int32_t t) { return t >= 0 && info(g, t).dtype == DType::kFloat32; }
 
-// The node making t when t is read exactly once and that node is a one-output `op` node.
-int private_producer(const Graph& g, const TensorUses& u, int32_t t, const char* op) {
-  const int k = u.single_use_producer(t);
-  if (k < 0) return -1;
-  const Node& n = g.nodes[static_cast<size_t>(k)];
-  return n.op == op && n.outputs.size() == 1 && !n.inputs.empty() ? k : -1;
-}
-
 // The Concat's axis, normalised for its output's rank, or -1.
 int64_t concat_axis(const Graph& g, const Node& n) {
   int64_t axis;
@@ -35,10 +27,10 @@ struct Level {
 };
 
 bool match_level(const Graph& g, const TensorUses& u, int32_t r, Level* l) {
-  l->reshape = private_producer(g, u, r, "Reshape");
+  l->reshape = u.private_producer(g, r, "Reshape");
   if (l->reshape < 0) return false;
   const int32_t joined = g.nodes[static_cast<size_t>(l->reshape)].inputs[0];
-  l->concat = private_producer(g, u, joined, "Concat");
+  l->concat = u.private_producer(g, joined, "Concat");
   if (l->concat < 0) return false;
   const Node& c = g.nodes[static_cast<size_t>(l->concat)];
   if (c.inputs.size() != 2 || concat_axis(g, c) != 1) return false;
@@ -69,7 +61,7 @@ std::vector<FusedAnchorConcat> find_anchor_concats(const Graph& g, std::vector<F
     for (size_t i = 0; i < dfl->size(); ++i)
       if ((*dfl)[i].x == boxes && (*dfl)[i].pieces.empty()) chain = i;
     if (chain == dfl->size() || u.reads[static_cast<size_t>(boxes)] != 1) continue;
-    const int anchor_concat = private_producer(g, u, split.inputs[0], "Concat");
+    const int anchor_concat = u.private_producer(g, split.inputs[0], "Concat");
     if (anchor_concat < 0) continue;
     const Node& all = g.nodes[static_cast<size_t>(anchor_concat)];
     const std::vector<int64_t>& as = info(g, all.outputs[0]).shape;  // [1, nb + nc, A]

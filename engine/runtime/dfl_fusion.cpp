@@ -11,15 +11,12 @@ namespace {
 
 const TensorInfo& info(const Graph& g, int32_t t) { return g.tensors[static_cast<size_t>(t)]; }
 
-// The single-use producer of tensor t when it is a float32 `op` node with one output.
+// TensorUses::private_producer of tensor t when that node's output is float32.
 const Node* private_producer(const Graph& g, const TensorUses& u, int32_t t, const char* op) {
-  const int k = u.single_use_producer(t);
+  const int k = u.private_producer(g, t, op);
   if (k < 0) return nullptr;
   const Node& n = g.nodes[static_cast<size_t>(k)];
-  if (n.op != op || n.outputs.size() != 1 || n.inputs.empty() || n.inputs[0] < 0 ||
-      info(g, n.outputs[0]).dtype != DType::kFloat32)
-    return nullptr;
-  return &n;
+  return info(g, n.outputs[0]).dtype == DType::kFloat32 ? &n : nullptr;
 }
 
 int node_index(const Graph& g, const Node* n) { return static_cast<int>(n - g.nodes.data()); }

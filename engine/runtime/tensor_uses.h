@@ -24,6 +24,14 @@ struct TensorUses {
   int single_use_producer(int32_t t) const {
     return t >= 0 && reads[static_cast<size_t>(t)] == 1 ? producer[static_cast<size_t>(t)] : -1;
   }
+  // single_use_producer when that node is an `op` node with one output and a first input,
+  // else -1 (the links of the chains the fusions match).
+  int private_producer(const Graph& g, int32_t t, const char* op) const {
+    const int k = single_use_producer(t);
+    if (k < 0) return -1;
+    const Node& n = g.nodes[static_cast<size_t>(k)];
+    return n.op == op && n.outputs.size() == 1 && !n.inputs.empty() && n.inputs[0] >= 0 ? k : -1;
+  }
 };
 
 }  // namespace irtrack
