@@ -2,6 +2,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "kernels/pool/maxpool_fast.h"
@@ -18,6 +19,23 @@ constexpr int64_t kW = static_cast<int64_t>(F::size);
 // max instruction: on a tie of zeros x86's returns its second operand and NEON's +0.
 inline F max_tap(const F& m, const F& v) {
   return xsimd::select(xsimd::isnan(m), m, xsimd::select(xsimd::isnan(v) || v > m, v, m));
+}
+
+// max_tap where no tap is NaN: the same value, one compare and one select on the chain
+// instead of four operations.
+inline F max_tap_no_nan(const F& m, const F& v) { return xsimd::select(v > m, v, m); }
+
+// True when some float of [p, p + n) is NaN.
+inline bool has_nan(const float* p, int64_t n) {
+  auto any = xsimd::batch_bool<float, Arch>(false);
+  int64_t i = 0;
+  for (; i + kW <= n; i += kW) {
+    const F v = F::load_unaligned(p + i);
+    any = any || xsimd::isnan(v);
+  }
+  bool nan = xsimd::any(any);
+  for (; i < n; ++i) nan = nan || std::isnan(p[i]);
+  return nan;
 }
 
 // Planes small enough for a stack copy padded with -inf (SPPF's, at the models' P5): every
@@ -48,7 +66,10 @@ inline int64_t vector_column(int64_t ox0, int64_t ow) { return ow >= kW ? std::m
 // by tap) keeps the first NaN met, else the first of the largest values met; folding each row
 // from -inf and then the rows in order gives that same value (a -inf start never changes what
 // follows), so the bits are the reference's.
+// kNoNan: the plane holds no NaN (has_nan), so every tap takes max_tap_no_nan.
+template <bool kNoNan>
 void maxpool_padded(const Pool2dShape& s, const PaddedPlane& g, const float* xp, float* yp) {
+  const auto tap = [](const F& m, const F& v) { return kNoNan ? max_tap_no_nan(m, v) : max_tap(m, v); };
   alignas(64) float buf[kPaddedFloats];
   alignas(64) float rows[kPaddedFloats];  // rows[r * g.w + ox]: padded row r's maximum for output column ox
   std::fill(buf, buf + g.h * g.w, -std::numeric_limits<float>::infinity());
@@ -59,7 +80,7 @@ void maxpool_padded(const Pool2dShape& s, const PaddedPlane& g, const float* xp,
       const int64_t ox = vector_column(ox0, s.ow);
       const float* row = buf + r * g.w + ox;
       F m(-std::numeric_limits<float>::infinity());
-      for (int64_t kx = 0; kx < s.kw; ++kx) m = max_tap(m, F::load_unaligned(row + kx * s.dil_w));
+      for (int64_t kx = 0; kx < s.kw; ++kx) m = tap(m, F::load_unaligned(row + kx * s.dil_w));
       m.store_unaligned(rows + r * g.w + ox);
     }
   for (int64_t oy = 0; oy < s.oh; ++oy) {
@@ -68,7 +89,7 @@ void maxpool_padded(const Pool2dShape& s, const PaddedPlane& g, const float* xp,
       const int64_t ox = vector_column(ox0, s.ow);
       F m(-std::numeric_limits<float>::infinity());
       for (int64_t ky = 0; ky < s.kh; ++ky)
-        m = max_tap(m, F::load_unaligned(rows + (oy * s.stride_h + ky * s.dil_h) * g.w + ox));
+        m = tap(m, F::load_unaligned(rows + (oy * s.stride_h + ky * s.dil_h) * g.w + ox));
       if (s.ow >= kW) {
         m.store_unaligned(yr + ox);
       } else {
@@ -89,7 +110,8 @@ void maxpool(const Pool2dShape& s, const float* x, float* y, int64_t plane_begin
     const float* xp = x + p * s.ih * s.iw;
     float* yp = y + p * s.oh * s.ow;
     if (padded.fits()) {
-      maxpool_padded(s, padded, xp, yp);
+      if (has_nan(xp, s.ih * s.iw)) maxpool_padded<false>(s, padded, xp, yp);
+      else maxpool_padded<true>(s, padded, xp, yp);
       continue;
     }
     for (int64_t oy = 0; oy < s.oh; ++oy) {
