@@ -1,7 +1,8 @@
 // Fast 2-D max pooling with xsimd, compiled per ISA, bit-identical to maxpool2d_reference:
 // vectors over output columns where the whole window row lies inside the image, the
 // reference's per-output rule (maxpool2d_at) at the borders. Max is exact, and the NaN rule
-// (the first NaN in tap order wins) is kept lane by lane. Stride 1 along x only (SPPF's
+// (the first NaN in tap order wins) is kept lane by lane; a small (padded-copy) plane with no
+// NaN at all takes a compare and a select per tap instead. Stride 1 along x only (SPPF's
 // 5x5); other shapes run the reference.
 #pragma once
 
