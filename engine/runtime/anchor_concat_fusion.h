@@ -3,8 +3,8 @@
 // along the channels, reshapes that to [1, S * R + K, H_i * W_i], concatenates the levels
 // along the anchors (A = the sum of H_i * W_i) and splits the result back into boxes
 // [1, S * R, A] and classes [1, K, A]. The anchor Concat is not contiguous in its output, so
-// it copied every box value (7 MB at 640x512, hidden 256: 0.35-0.5 ms a run, on one thread
-// at any thread count). Where the boxes are read only by a fused DFL chain (dfl_fusion.h),
+// it copied every box value (7 MB at 640x512, hidden 256: 0.44-0.55 ms a run, on one
+// thread at any thread count). Where the boxes are read only by a fused DFL chain (dfl_fusion.h),
 // that chain reads each level's box map where its convolution wrote it instead, and only the
 // class maps are copied, into the Split's class output (K x A floats). The level Concats,
 // Reshapes, the anchor Concat and the boxes tensor are never stored. With fast kernels and

@@ -106,7 +106,8 @@ inline void output_transform_1d(const typename Ops::V* in, int is, typename Ops:
 // at + count .. at + 15 then get other values: the caller's next run, or lanes whose results
 // are never stored, overwrite or ignore them; phase rows hold at least at + 16 entries). A
 // block's runs are often that short where a tile row ends inside it (F(6x6) on 160 columns:
-// runs of 8 and 12 lanes), and their strided scalar copies took ~14 % of the layer (perf).
+// runs of 8 and 12 lanes), and their strided scalar copies took 8.7 % of that layer's perf
+// samples (README, nineteenth session).
 template <class Ops, int M, int kPhase>
 inline void split_phases(const float* __restrict src, int64_t count, int64_t at, float* __restrict ph,
                          bool wide = false) {
@@ -313,7 +314,8 @@ void winograd_rows_nv(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_
             std::fill(line, line + lo, 0.0f);
             std::copy(row + (x0 + lo), row + (x0 + hi), line + lo);
             std::fill(line + hi, line + cols, 0.0f);
-            split_phases<Ops, M, kPhase>(line, count, run.lane, ph, true);  // line: kPhase * M >= 16 * M floats
+            // line holds kPhase * M >= 16 * M floats.
+            split_phases<Ops, M, kPhase>(line, count, run.lane, ph, true);
           }
         }
       }
