@@ -97,12 +97,7 @@ std::vector<FusedAnchorConcat> find_anchor_concats(const Graph& g, std::vector<F
 }
 
 void apply_anchor_concat_io(const std::vector<FusedAnchorConcat>& found, std::vector<NodeIo>* io) {
-  for (const FusedAnchorConcat& f : found) {
-    for (int s : f.silent) (*io)[static_cast<size_t>(s)] = NodeIo();
-    NodeIo& r = (*io)[static_cast<size_t>(f.run_at)];
-    r.inputs = f.classes;
-    r.outputs = {f.class_out};
-  }
+  for (const FusedAnchorConcat& f : found) set_fused_io(f.silent, f.run_at, f.classes, {f.class_out}, io);
 }
 
 namespace {

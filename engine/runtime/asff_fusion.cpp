@@ -2,6 +2,7 @@
 #include "engine/runtime/asff_fusion.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "engine/ops/op_support.h"
 #include "engine/ops/slice_plan.h"
@@ -126,11 +127,9 @@ std::vector<FusedWeightedSum> find_weighted_sums(const Graph& g) {
 
 void apply_weighted_sum_io(const std::vector<FusedWeightedSum>& sums, std::vector<NodeIo>* io) {
   for (const FusedWeightedSum& f : sums) {
-    for (int s : f.silent) (*io)[static_cast<size_t>(s)] = NodeIo();
-    NodeIo& r = (*io)[static_cast<size_t>(f.run_at)];
-    r.inputs = f.x;
-    r.inputs.push_back(f.weights);
-    r.outputs = {f.out};
+    std::vector<int32_t> inputs = f.x;
+    inputs.push_back(f.weights);
+    set_fused_io(f.silent, f.run_at, std::move(inputs), {f.out}, io);
   }
 }
 

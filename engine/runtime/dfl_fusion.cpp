@@ -1,6 +1,8 @@
 // DFL decoding fusion at load time (see dfl_fusion.h).
 #include "engine/runtime/dfl_fusion.h"
 
+#include <utility>
+
 #include "engine/ops/conv_layers.h"
 #include "engine/ops/op_support.h"
 #include "engine/runtime/tensor_uses.h"
@@ -61,12 +63,10 @@ std::vector<FusedDfl> find_dfl_chains(const Graph& g, const KernelOptions& optio
 
 void apply_dfl_io(const std::vector<FusedDfl>& chains, std::vector<NodeIo>* io) {
   for (const FusedDfl& f : chains) {
-    for (int s : f.silent) (*io)[static_cast<size_t>(s)] = NodeIo();
-    NodeIo& r = (*io)[static_cast<size_t>(f.run_at)];
-    r.inputs = f.pieces.empty() ? std::vector<int32_t>{f.x} : f.pieces;
-    r.inputs.push_back(f.weight);
-    r.inputs.push_back(f.bias);
-    r.outputs = {f.out};
+    std::vector<int32_t> inputs = f.pieces.empty() ? std::vector<int32_t>{f.x} : f.pieces;
+    inputs.push_back(f.weight);
+    inputs.push_back(f.bias);
+    set_fused_io(f.silent, f.run_at, std::move(inputs), {f.out}, io);
   }
 }
 

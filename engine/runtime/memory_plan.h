@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "engine/graph/graph.h"
@@ -36,6 +37,16 @@ struct MemoryPlan {
 struct NodeIo {
   std::vector<int32_t> inputs, outputs;  // -1 entries are ignored
 };
+
+// A fused group's steps: the `silent` nodes read and write nothing, node `run_at` reads
+// `inputs` and writes `outputs` (the load-time fusions' apply_*_io).
+inline void set_fused_io(const std::vector<int>& silent, int run_at, std::vector<int32_t> inputs,
+                         std::vector<int32_t> outputs, std::vector<NodeIo>* io) {
+  for (int s : silent) (*io)[static_cast<size_t>(s)] = NodeIo();
+  NodeIo& r = (*io)[static_cast<size_t>(run_at)];
+  r.inputs = std::move(inputs);
+  r.outputs = std::move(outputs);
+}
 
 // `io`, when given, replaces each node's inputs and outputs (one entry per node).
 MemoryPlan plan_memory(const Graph& g, bool share, const std::vector<NodeIo>* io = nullptr);

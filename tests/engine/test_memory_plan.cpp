@@ -140,33 +140,6 @@ struct PlanGraph {
   }
 };
 
-TEST(MemoryPlan, SplitAndConcatPiecesAreViewsOfOneBlock) {
-  // The C3k2 pattern: y = cv1(x); a, b = Split(y); m = f(b); out = Concat(a, b, m); z = g(out).
-  PlanGraph p;
-  const int32_t x = input(&p.g, "x", {1, 4, 8});
-  const int32_t y = p.t("y", {1, 4, 8}), a = p.t("a", {1, 2, 8}), b = p.t("b", {1, 2, 8}), m = p.t("m", {1, 2, 8});
-  const int32_t out = p.t("out", {1, 6, 8}), z = p.t("z", {1, 6, 8});
-  node(&p.g, "Softmax", {x}, {y});
-  node(&p.g, "Split", {y}, {a, b}).attributes["axis"] = integer(1);
-  node(&p.g, "Softmax", {b}, {m});
-  node(&p.g, "Concat", {a, b, m}, {out}).attributes["axis"] = integer(1);
-  node(&p.g, "Softmax", {out}, {z});
-  output(&p.g, z, {1, 6, 8});
-  const MemoryPlan plan = plan_memory(p.g, true);
-  auto off = [&](int32_t id) { return plan.offset[static_cast<size_t>(id)]; };
-  // 2 x 8 floats = 64 bytes per piece: y = out[0, 128), a = y[0, 64), b = y[64, 128), m = out[128, 192).
-  EXPECT_EQ(off(y), off(out));
-  EXPECT_EQ(off(a), off(out));
-  EXPECT_EQ(off(b), off(out) + 64);
-  EXPECT_EQ(off(m), off(out) + 128);
-  EXPECT_EQ(5, plan.views);  // a, b (Split) and the three Concat inputs
-  // x and z overlap the group's lifetime ends, so they live outside its 192 bytes.
-  EXPECT_TRUE(off(x) >= off(out) + 192 || off(x) + 64 * 2 <= off(out));
-  EXPECT_TRUE(off(z) >= off(out) + 192 || off(z) + 192 <= off(out));
-  // No views without sharing.
-  EXPECT_EQ(0, plan_memory(p.g, false).views);
-}
-
 // Slice(x, starts, ends, axes[, steps]) with constant index inputs.
 Node& slice(PlanGraph* p, int32_t x, int32_t y, std::vector<int64_t> starts, std::vector<int64_t> ends,
             std::vector<int64_t> axes, std::vector<int64_t> steps = {}) {
@@ -178,29 +151,43 @@ Node& slice(PlanGraph* p, int32_t x, int32_t y, std::vector<int64_t> starts, std
   return node(&p->g, "Slice", in, {y});
 }
 
-TEST(MemoryPlan, ContiguousSlicesAreViewsOfTheirInput) {
-  // The C2f pattern as exported with Slices: y = cv1(x); a = y[:, :2]; b = y[:, 2:];
-  // m = f(b); out = Concat(a, b, m).
+// The C3k2 pattern: y = cv1(x); a, b = the halves of y (one Split, or two Slices as some
+// exports write it); m = f(b); out = Concat(a, b, m); z = g(out). Every piece lands inside
+// one block.
+void expect_halves_and_concat_are_views(bool slices) {
   PlanGraph p;
   const int32_t x = input(&p.g, "x", {1, 4, 8});
   const int32_t y = p.t("y", {1, 4, 8}), a = p.t("a", {1, 2, 8}), b = p.t("b", {1, 2, 8}), m = p.t("m", {1, 2, 8});
   const int32_t out = p.t("out", {1, 6, 8}), z = p.t("z", {1, 6, 8});
   node(&p.g, "Softmax", {x}, {y});
-  slice(&p, y, a, {0}, {2}, {1});
-  slice(&p, y, b, {2}, {INT64_MAX}, {-2});  // clamped end, negative axis
+  if (slices) {
+    slice(&p, y, a, {0}, {2}, {1});
+    slice(&p, y, b, {2}, {INT64_MAX}, {-2});  // clamped end, negative axis
+  } else {
+    node(&p.g, "Split", {y}, {a, b}).attributes["axis"] = integer(1);
+  }
   node(&p.g, "Softmax", {b}, {m});
   node(&p.g, "Concat", {a, b, m}, {out}).attributes["axis"] = integer(1);
   node(&p.g, "Softmax", {out}, {z});
   output(&p.g, z, {1, 6, 8});
   const MemoryPlan plan = plan_memory(p.g, true);
   auto off = [&](int32_t id) { return plan.offset[static_cast<size_t>(id)]; };
+  // 2 x 8 floats = 64 bytes per piece: y = out[0, 128), a = y[0, 64), b = y[64, 128), m = out[128, 192).
   EXPECT_EQ(off(y), off(out));
   EXPECT_EQ(off(a), off(out));
   EXPECT_EQ(off(b), off(out) + 64);
   EXPECT_EQ(off(m), off(out) + 128);
-  EXPECT_EQ(5, plan.views);  // a, b (Slices) and the three Concat inputs
+  EXPECT_EQ(5, plan.views);  // a, b (Split or Slices) and the three Concat inputs
+  // x and z overlap the group's lifetime ends, so they live outside its 192 bytes.
+  EXPECT_TRUE(off(x) >= off(out) + 192 || off(x) + 64 * 2 <= off(out));
+  EXPECT_TRUE(off(z) >= off(out) + 192 || off(z) + 192 <= off(out));
+  // No views without sharing.
   EXPECT_EQ(0, plan_memory(p.g, false).views);
 }
+
+TEST(MemoryPlan, SplitAndConcatPiecesAreViewsOfOneBlock) { expect_halves_and_concat_are_views(false); }
+
+TEST(MemoryPlan, ContiguousSlicesAreViewsOfTheirInput) { expect_halves_and_concat_are_views(true); }
 
 TEST(MemoryPlan, SlicesThatAreNotOneRangeKeepTheirOwnBytes) {
   struct Case {
