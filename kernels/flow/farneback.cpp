@@ -257,6 +257,11 @@ void FarnebackFlow::update_matrix_row(int y, float* const out[5], int x_begin, i
   row.r1_stride = u_.w;
   row.u = u_.row(y);
   row.v = v_.row(y);
+  const bool next = y + 1 < u_.h;
+  if (next) {
+    row.u_next = u_.row(y + 1);
+    row.v_next = v_.row(y + 1);
+  }
   if (part >= 0) {  // the part's own blocks; R1's plane stays for the gathers
     const ColumnBlock& b0 = (*r0b_)[static_cast<size_t>(part)];
     const ColumnBlock& b1 = (*r1b_)[static_cast<size_t>(part)];
@@ -270,6 +275,10 @@ void FarnebackFlow::update_matrix_row(int y, float* const out[5], int x_begin, i
     row.local_x1 = b1.x1;
     row.u = f.row(0, y);
     row.v = f.row(1, y);
+    if (next) {
+      row.u_next = f.row(0, y + 1);
+      row.v_next = f.row(1, y + 1);
+    }
   }
   row.width = u_.w;
   row.height = u_.h;

@@ -21,6 +21,10 @@ struct FlowMatricesRow {
   ptrdiff_t r1_stride;    // elements between R1 rows
   const float* u;         // flow of this row (x and y components)
   const float* v;
+  // The flow of the next row (null: none), which SIMD variants prefetch a row ahead: the
+  // flow rows were written a whole sweep earlier and come from beyond L2.
+  const float* u_next = nullptr;
+  const float* v_next = nullptr;
   float* m[5];            // output: G11, G12, G22, h1, h2 of this row
   int width, height, y;
   // Columns made, [x_begin, x_end) within [0, width): a thread's share of the row (the

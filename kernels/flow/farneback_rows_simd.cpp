@@ -361,6 +361,10 @@ void update_matrices(const FlowMatricesRow& a) {
     // these are a dozen streams, more than the hardware prefetcher keeps up with (the 1-thread
     // pair ~2-3 % faster over alternating rounds of the two builds, tools/scripts/ab_bench.sh;
     // 16 vectors ahead, or the flow rows too, measured no better).
+    if (a.u_next != nullptr) {
+      __builtin_prefetch(a.u_next + x, 0, 2);
+      __builtin_prefetch(a.v_next + x, 0, 2);
+    }
     if (x + kAhead < a.x_end)
       for (int p = 0; p < 5; ++p) {
         __builtin_prefetch(a.r0[p] + x + kAhead);
