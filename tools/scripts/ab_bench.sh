@@ -3,7 +3,8 @@
 # round: on the noisy development VM (its CPUs' speed changes within minutes) only builds
 # measured in the same minutes compare. Prints one line per binary per round: each selected
 # benchmark's real time (Google Benchmark rows: BM_... and bench_kernels' layer/, gemm/ and
-# fma_peak/ rows).
+# fma_peak/ rows); then, for the first selected benchmark, the median over the rounds of the
+# ratio new / old within a round and how many rounds the new build was faster in.
 #
 #   tools/scripts/ab_bench.sh OLD_BINARY NEW_BINARY FILTER [ROUNDS] [CPU]
 #
@@ -16,6 +17,7 @@ if [ $# -lt 3 ]; then
   exit 2
 fi
 old=$1 new=$2 filter=$3 rounds=${4:-6} cpu=${5:-}
+ratios=()
 for bin in "$old" "$new"; do
   [ -x "$bin" ] || { echo "ab_bench: $bin is not an executable" >&2; exit 2; }
 done
@@ -28,5 +30,10 @@ for ((r = 1; r <= rounds; ++r)); do
       sed 's/\x1b\[[0-9;]*m//g' | awk '/^(BM_|layer\/|gemm\/|fma_peak\/)/ { printf "%s %s %s  ", $1, $2, $3 }')
     [ -n "$line" ] || { echo "ab_bench: $bin ran no benchmark matching '$filter'" >&2; exit 1; }
     echo "round $r $label: $line"
+    first=$(echo "$line" | awk '{ print $2 }')
+    if [ "$label" = old ]; then old_time=$first; else ratios+=("$(awk -v n="$first" -v o="$old_time" 'BEGIN { printf "%.4f", n / o }')"); fi
   done
 done
+printf '%s\n' "${ratios[@]}" | sort -g | awk '{ r[NR] = $1; if ($1 < 1) ++faster }
+  END { m = NR % 2 ? r[(NR + 1) / 2] : (r[NR / 2] + r[NR / 2 + 1]) / 2
+        printf "first benchmark, new / old per round: median %.3f, new faster in %d of %d rounds\n", m, faster, NR }'
