@@ -36,3 +36,8 @@ set_target_properties(bench_farneback_rows PROPERTIES RUNTIME_OUTPUT_DIRECTORY $
 add_executable(bench_memory bench_memory.cpp)
 target_link_libraries(bench_memory PRIVATE benchmark::benchmark Threads::Threads)
 set_target_properties(bench_memory PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_thread_pool bench_thread_pool.cpp)
+target_link_libraries(bench_thread_pool PRIVATE irtrack_kernels benchmark::benchmark)
+target_include_directories(bench_thread_pool PRIVATE ${PROJECT_SOURCE_DIR})
+set_target_properties(bench_thread_pool PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

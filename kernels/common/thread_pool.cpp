@@ -15,14 +15,24 @@ inline void cpu_relax() {
 #endif
 }
 
-// Spins until done() or `limit` elapsed; returns done().
+// Spins until done() or `limit` elapsed; returns done(). After the first kPauseOnly of it,
+// every 64 pauses also yield the core: where the thread waited for shares this core (more
+// threads than free cores: another process, or the VM's other CPU taken away), a pure spin
+// holds the core that thread needs until the scheduler's time slice ends. With a free core
+// each, a yield returns at once.
+constexpr std::chrono::microseconds kPauseOnly{5};
+
 template <class Done>
 bool spin_until(const Done& done, std::chrono::microseconds limit) {
-  const auto end = std::chrono::steady_clock::now() + limit;
+  const auto start = std::chrono::steady_clock::now(), end = start + limit;
   for (int i = 0;; ++i) {
     if (done()) return true;
     cpu_relax();
-    if ((i & 63) == 63 && std::chrono::steady_clock::now() > end) return done();
+    if ((i & 63) == 63) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now > end) return done();
+      if (now - start > kPauseOnly) std::this_thread::yield();
+    }
   }
 }
 

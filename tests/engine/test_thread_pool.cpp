@@ -3,6 +3,7 @@
 #include "kernels/common/thread_pool.h"
 
 #include <gtest/gtest.h>
+#include <sched.h>
 
 #include <atomic>
 #include <chrono>
@@ -37,6 +38,37 @@ TEST(ThreadPool, ParallelForGivesChunkTToThreadT) {
     EXPECT_EQ(log.runs[i].load(), 1) << i;
     EXPECT_EQ(log.thread[i].load(), t) << i;
   }
+}
+
+// More threads than cores (all of the pool's threads pinned to one CPU): the waits yield the
+// core instead of holding it (thread_pool.cpp, spin_until), and every job still runs each item
+// exactly once, the plain split still chunk t on thread t. bench/bench_thread_pool times it.
+TEST(ThreadPool, AllThreadsOnOneCoreRunEveryJob) {
+  cpu_set_t before, one;
+  ASSERT_EQ(sched_getaffinity(0, sizeof before, &before), 0);
+  CPU_ZERO(&one);
+  CPU_SET(sched_getcpu(), &one);
+  ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);
+  {
+    ThreadPool pool(3);  // its workers inherit the one-CPU affinity
+    for (int job = 0; job < 300; ++job) {
+      const size_t n = 2 + static_cast<size_t>(job % 17);  // n < 2 runs inline, on the caller
+      ItemLog log(n);
+      if (job % 2 == 0) {
+        pool.parallel_for(n, [&](size_t b, size_t e, int t) { log.record(b, e, t); });
+      } else {
+        pool.parallel_for_balanced(n, 1, [&](size_t b, size_t e, int t) { log.record(b, e, t); });
+      }
+      for (size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(log.runs[i].load(), 1) << "job " << job << " item " << i;
+        if (job % 2 != 0) continue;
+        size_t b, e;
+        chunk_range(n, 3, log.thread[i].load(), &b, &e);
+        ASSERT_TRUE(i >= b && i < e) << "job " << job << " item " << i;
+      }
+    }
+  }
+  ASSERT_EQ(sched_setaffinity(0, sizeof before, &before), 0);
 }
 
 TEST(ThreadPool, BalancedRunsEveryItemOnceForAnySizeGrainAndThreads) {
