@@ -3,7 +3,11 @@
 // Hand-off: a detector run is hundreds of parallel_for calls a few microseconds to a few
 // milliseconds apart, and waking a sleeping thread costs tens of microseconds (more in a VM),
 // so workers and the caller spin on atomics for a short while (kSpin) before sleeping on a
-// condition variable. Idle pools therefore sleep; busy ones never enter the kernel.
+// condition variable. Idle pools therefore sleep. After its first few microseconds a spin
+// also yields the core now and then: with more threads than free cores (another process, or
+// the VM's other CPU taken away) a pure spin held the core the awaited thread needed — two
+// threads on one CPU ran the hidden-256 + v11 detector at 1.73x one thread's time, now 1.07x
+// (bench/bench_thread_pool times the hand-offs both ways).
 //
 // The work split is deterministic — [0, n) is cut into `threads` contiguous chunks, chunk t
 // to thread t (the caller runs chunk 0) — and kernels only split over independent outputs,
