@@ -473,7 +473,7 @@ void register_all() {
       if (l.path != "direct") add("direct", direct);
       if (l.path != "winograd_f2") add("winograd_f2", f2);
       if (l.path != "winograd_f4") add("winograd_f4", f4);
-      add("winograd_f6", f6);  // measured beside F4, never chosen (README)
+      add("winograd_f6", f6);  // measured beside F4, never chosen (docs/performance-log.md)
     }
     if (conv2d_oc_supported(l.s) && l.path != "direct_oc") add("direct_oc", oc);
     if (l.path == "direct_oc") add("direct", direct);

@@ -107,7 +107,7 @@ inline void output_transform_1d(const typename Ops::V* in, int is, typename Ops:
 // are never stored, overwrite or ignore them; phase rows hold at least at + 16 entries). A
 // block's runs are often that short where a tile row ends inside it (F(6x6) on 160 columns:
 // runs of 8 and 12 lanes), and their strided scalar copies took 8.7 % of that layer's perf
-// samples (README, nineteenth session).
+// samples (docs/performance-log.md, nineteenth session).
 template <class Ops, int M, int kPhase>
 inline void split_phases(const float* __restrict src, int64_t count, int64_t at, float* __restrict ph,
                          bool wide = false) {

@@ -7,7 +7,8 @@
 // of exp_poly's selects: x is first raised to at least -88.3 (exp_poly's top clamp, negated;
 // a NaN stays a NaN, the comparison being false), so e^-x needs only the bottom clamp and
 // never overflows, and the division carries a NaN through. Four vector operations fewer per
-// value (22 -> 18; 2.5-6.5 ms of a ~118 ms one-thread run, README). The bits are
+// value (22 -> 18; 2.5-6.5 ms of a ~118 ms one-thread run: docs/performance-log.md,
+// seventeenth session). The bits are
 // x / (1 + exp_poly(-x))'s for every x >= -88.3; below it the result is the constant
 // -88.3 / (1 + e^88.3), about -4.2e-37 (where the exp_poly form gave values of that size,
 // then -0 below -88.72 and NaN at -inf; the true SiLU is between).

@@ -624,12 +624,14 @@ void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int ite
   // partial sum crosses cores, only flow rows (those s + 1 reads after s wrote them). One flow
   // serves all sweeps: sweep s writes a row after making its matrix row, which it makes after
   // sweep s - 1 wrote that row, so each row holds iteration s - 1's flow until sweep s has read
-  // it. Every sweep's operations are the one-thread sweep's: the same bits. With 5 iterations on 2 threads the lead runs 3 sweeps, the other 2 (the pair
-  // took as long with 5 iterations as with 6), so the lead moves to the thread that ran its
+  // it. Every sweep's operations are the one-thread sweep's: the same bits. With 5 iterations
+  // on 2 threads the lead runs 3 sweeps, the other 2 (the pair took as long with 5 iterations
+  // as with 6), so the lead moves to the thread that ran its
   // sweeps fastest (next_sweep_lead: this VM's two CPUs differ). Two ways to give the second
-  // thread part of the last sweep measured no faster (README, fifteenth session): making its
-  // matrix rows ahead of it (as iterate_opencv_pipeline's helpers; those rows cross cores), or
-  // taking over its right half of the columns from the batch it arrives at (slower).
+  // thread part of the last sweep measured no faster (docs/performance-log.md, fifteenth
+  // session): making its matrix rows ahead of it (as iterate_opencv_pipeline's helpers; those
+  // rows cross cores), or taking over its right half of the columns from the batch it arrives
+  // at (slower).
   const int batches = box_batches(h);
   const auto last_row = [&](int j) { return box_last_row(j, h, m); };
   if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
@@ -676,9 +678,10 @@ int FarnebackFlow::next_sweep_lead(const std::vector<SweepBusy>& busy, int lead)
   // virtual CPUs of this VM run at different speeds for minutes at a time (the 1-thread pair
   // 12.3-13.5 ms on one, 15.5-16.5 on the other, in the same minutes), and at 5 iterations on
   // 2 threads the lead runs 3 sweeps: on the slower CPU the sweeps took 9.9-10.0 ms, handed
-  // to the faster 8.5-9.1 (README, eighteenth session). A thread must be 3 % faster per sweep
-  // to take the lead: a follower's sweeps also read the flow rows the lead has just written
-  // on the other core, so at equal speeds it measures slightly slower and the lead stays.
+  // to the faster 8.5-9.1 (docs/performance-log.md, eighteenth session). A thread must be
+  // 3 % faster per sweep to take the lead: a follower's sweeps also read the flow rows the
+  // lead has just written on the other core, so at equal speeds it measures slightly slower
+  // and the lead stays.
   const auto per_sweep = [&](int t) {
     const SweepBusy& b = busy[static_cast<size_t>(t)];
     return b.sweeps > 0 ? std::chrono::duration<double>(b.busy).count() / b.sweeps : -1.0;

@@ -361,7 +361,8 @@ void update_matrices(const FlowMatricesRow& a) {
     // these are a dozen streams, more than the hardware prefetcher keeps up with (the 1-thread
     // pair ~2-3 % faster over alternating rounds of the two builds, tools/scripts/ab_bench.sh;
     // 16 vectors ahead, or this row's flow too, measured no better). The next row's flow a
-    // whole row ahead did, in some minutes (FlowMatricesRow::u_next; README, twentieth session).
+    // whole row ahead did, in some minutes (FlowMatricesRow::u_next; docs/performance-log.md,
+    // twentieth session).
     if (a.u_next != nullptr) {
       __builtin_prefetch(a.u_next + x, 0, 2);
       __builtin_prefetch(a.v_next + x, 0, 2);
