@@ -187,6 +187,16 @@ struct ScratchLayout {
 // else 2.
 constexpr int max_block_vectors(int lanes) { return lanes >= 16 ? 3 : 2; }
 
+// Where blocks of 2 vectors beat 3 on AVX-512 (bench_kernels, the layers of the bench models,
+// 3 alternating rounds with the block width forced, mean time 2 / 3 vectors): the wide planes
+// with 64 or more input channels — 256 -> 64 at 128x160 0.876, 64 -> 64 0.907, 256 -> 256
+// 0.945 — while at 80 columns and fewer they were level or slower (256 -> 64 at 64x80 0.989,
+// 256 -> 256 at 32x40 1.144, 64 -> 64 at 16x20 1.080) and with 16 channels slower (16 -> 16
+// at 128x160 1.077). With 3 vectors a block's V, 36 points x ic x 48 lanes, is 1.8 MB at 256
+// channels, past L2; with 2, 1.2 MB. Same bits either way: every lane runs the same
+// operations whatever the block's width.
+inline bool prefers_two_vector_blocks(const Conv2dShape& s) { return s.ow >= 160 && s.ic >= 64; }
+
 // Lanes a range of tile rows takes: each row its tiles plus a spare lane, except the last.
 template <int M>
 inline int64_t range_lanes(const Conv2dShape& s, int64_t ty_begin, int64_t ty_end) {
@@ -411,7 +421,8 @@ void winograd_rows(const WinogradArgs& g, int64_t n, int64_t ty_begin, int64_t t
   constexpr int W = Ops::kWidth, NVMAX = max_block_vectors(W);
   const int64_t vectors = (range_lanes<M>(g.s, ty_begin, ty_end) + W - 1) / W;
   if (vectors <= 1) return winograd_rows_nv<Ops, M, 1>(g, n, ty_begin, ty_end, scratch);
-  if (NVMAX == 2 || vectors == 2) return winograd_rows_nv<Ops, M, 2>(g, n, ty_begin, ty_end, scratch);
+  if (NVMAX == 2 || vectors == 2 || prefers_two_vector_blocks(g.s))
+    return winograd_rows_nv<Ops, M, 2>(g, n, ty_begin, ty_end, scratch);
   winograd_rows_nv<Ops, M, NVMAX>(g, n, ty_begin, ty_end, scratch);
 }
 

@@ -5,7 +5,8 @@
 // Shapes: odd and tiny planes (1x1 up to 17x33), rows wide enough for tile blocks wholly
 // inside the image (the branch-free input split) on every vector width, widths around the vector width, channel
 // counts that are not multiples of the register block, paddings 0, 1, 2, every activation;
-// tall planes whose tile rows share blocks (lanes run on from one tile row into the next).
+// tall planes whose tile rows share blocks (lanes run on from one tile row into the next);
+// a wide plane with 64 channels, where AVX-512 takes blocks of 2 vectors instead of 3.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -52,7 +53,9 @@ TEST(Winograd, SimdMatchesItsReferenceAndDirectConvolutionWithinTolerance) {
                         {4, 7, 17, 33, 1}, {6, 4, 9, 15, 0}, {3, 8, 7, 16, 2}, {8, 16, 12, 32, 1},
                         {8, 12, 6, 150, 1}, {5, 9, 4, 141, 0},
                         // many tile rows in one range: lanes run across rows, blocks and vectors
-                        {6, 10, 40, 37, 1}, {3, 5, 33, 2, 1}};
+                        {6, 10, 40, 37, 1}, {3, 5, 33, 2, 1},
+                        // 160 columns, 64 channels: the 2-vector blocks of prefers_two_vector_blocks
+                        {64, 9, 9, 160, 1}};
   for (const Case& c : cases)
     for (int m : {2, 4, 6})
       for (Activation act : {Activation::kNone, Activation::kSilu}) {
