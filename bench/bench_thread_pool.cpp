@@ -8,9 +8,7 @@
 #include <benchmark/benchmark.h>
 #include <sched.h>
 
-#include <atomic>
-#include <chrono>
-#include <cstdint>
+#include <cstddef>
 #include <vector>
 
 #include "kernels/common/thread_pool.h"

@@ -545,13 +545,12 @@ inline F depthwise3x3_tail(const float* const* rows, const F* wv, int64_t ox0, i
   return depthwise3x3_edge<kAllRows>(rows, wv, ox0, ow);
 }
 
-// A row of NV vectors (kW < ow <= NV kW, NV <= 4): all NV accumulators first, then their
-// bias, activation and stores together. One vector at a time, each vector's SiLU (18 dependent
-// instructions ending in a division) waited for the one before: on the rows of 40 and 20
-// columns of P4 and P5 (AVX-512) most of the row's time (docs/performance-log.md,
-// eighteenth session). Five vectors (P3's 80 columns) measured no faster this way. Not inlined into
-// depthwise3x3_row_taps: with the partial vector inlined there, the wide rows ran 10-20 %
-// slower in one A/B.
+// A row of NV vectors (kW < ow <= NV kW, NV <= 4): all NV accumulators first, then their bias,
+// activation and stores together. One vector at a time, each vector's SiLU (18 dependent
+// instructions ending in a division) waited for the one before: on the rows of 40 and 20 columns of
+// P4 and P5 (AVX-512) most of the row's time (docs/performance-log.md, eighteenth session). Five
+// vectors (P3's 80 columns) measured no faster this way. Not inlined into depthwise3x3_row_taps:
+// with the partial vector inlined there, the wide rows ran 10-20 % slower in one A/B.
 template <bool kAllRows, int NV>
 [[gnu::noinline]] void depthwise3x3_short_row(const Conv2dFastArgs& a, int64_t c, const float* const* rows,
                                               const F* wv, float* y_row, const float* x_end) {

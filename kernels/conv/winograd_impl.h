@@ -192,9 +192,9 @@ constexpr int max_block_vectors(int lanes) { return lanes >= 16 ? 3 : 2; }
 // with 64 or more input channels — 256 -> 64 at 128x160 0.876, 64 -> 64 0.907, 256 -> 256
 // 0.945 — while at 80 columns and fewer they were level or slower (256 -> 64 at 64x80 0.989,
 // 256 -> 256 at 32x40 1.144, 64 -> 64 at 16x20 1.080) and with 16 channels slower (16 -> 16
-// at 128x160 1.077). With 3 vectors a block's V, 36 points x ic x 48 lanes, is 1.8 MB at 256
-// channels, past L2; with 2, 1.2 MB. Same bits either way: every lane runs the same
-// operations whatever the block's width.
+// at 128x160 1.077). Not V's size alone (36 points x ic x lanes: 1.8 MB at 256 channels with
+// 3 vectors, past L2, 1.2 MB with 2): 64 -> 64, whose V fits L2 either way, gains too. Same
+// bits either way: every lane runs the same operations whatever the block's width.
 inline bool prefers_two_vector_blocks(const Conv2dShape& s) { return s.ow >= 160 && s.ic >= 64; }
 
 // Lanes a range of tile rows takes: each row its tiles plus a spare lane, except the last.

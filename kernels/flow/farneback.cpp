@@ -616,22 +616,20 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
 void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int iterations) {
   const int w = u_.w, h = u_.h, threads = pool_->threads();
   const double scale = 1.0 / (winsize * winsize);
-  // Each iteration is iterate_opencv_box's sweep with one part (whole rows, the flow in
-  // place), and iteration s + 1 can start on a batch once iteration s has solved the rows its
-  // matrix rows read: it follows s down the image two batches behind, on another thread.
-  // Sweep s runs on the thread of rank s mod threads counted from the level's lead (thread
-  // lead + s mod threads), with that thread's ring and vertical sums, so no matrix row and no
-  // partial sum crosses cores, only flow rows (those s + 1 reads after s wrote them). One flow
-  // serves all sweeps: sweep s writes a row after making its matrix row, which it makes after
-  // sweep s - 1 wrote that row, so each row holds iteration s - 1's flow until sweep s has read
-  // it. Every sweep's operations are the one-thread sweep's: the same bits. With 5 iterations
-  // on 2 threads the lead runs 3 sweeps, the other 2 (the pair took as long with 5 iterations
-  // as with 6), so the lead moves to the thread that ran its
-  // sweeps fastest (next_sweep_lead: this VM's two CPUs differ). Two ways to give the second
-  // thread part of the last sweep measured no faster (docs/performance-log.md, fifteenth
-  // session): making its matrix rows ahead of it (as iterate_opencv_pipeline's helpers; those
-  // rows cross cores), or taking over its right half of the columns from the batch it arrives
-  // at (slower).
+  // Each iteration is iterate_opencv_box's sweep with one part (whole rows, the flow in place), and
+  // iteration s + 1 can start on a batch once iteration s has solved the rows its matrix rows read:
+  // it follows s down the image two batches behind, on another thread. Sweep s runs on the thread
+  // of rank s mod threads counted from the level's lead (thread lead + s mod threads), with that
+  // thread's ring and vertical sums, so no matrix row and no partial sum crosses cores, only flow
+  // rows (those s + 1 reads after s wrote them). One flow serves all sweeps: sweep s writes a row
+  // after making its matrix row, which it makes after sweep s - 1 wrote that row, so each row holds
+  // iteration s - 1's flow until sweep s has read it. Every sweep's operations are the one-thread
+  // sweep's: the same bits. With 5 iterations on 2 threads the lead runs 3 sweeps, the other 2 (the
+  // pair took as long with 5 iterations as with 6), so the lead moves to the thread that ran its
+  // sweeps fastest (next_sweep_lead: this VM's two CPUs differ). Two ways to give the second thread
+  // part of the last sweep measured no faster (docs/performance-log.md, fifteenth session): making
+  // its matrix rows ahead of it (as iterate_opencv_pipeline's helpers; those rows cross cores), or
+  // taking over its right half of the columns from the batch it arrives at (slower).
   const int batches = box_batches(h);
   const auto last_row = [&](int j) { return box_last_row(j, h, m); };
   if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));

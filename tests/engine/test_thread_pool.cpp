@@ -48,7 +48,7 @@ TEST(ThreadPool, AllThreadsOnOneCoreRunEveryJob) {
   ASSERT_EQ(sched_getaffinity(0, sizeof before, &before), 0);
   CPU_ZERO(&one);
   CPU_SET(sched_getcpu(), &one);
-  ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);
+  if (sched_setaffinity(0, sizeof one, &one) != 0) GTEST_SKIP() << "this process may not pin itself";
   {
     ThreadPool pool(3);  // its workers inherit the one-CPU affinity
     for (int job = 0; job < 300; ++job) {
