@@ -16,8 +16,8 @@
 namespace irtrack {
 namespace {
 
-// About a microsecond of dependent arithmetic per item (the exact figure does not matter: the
-// same items run at every setting).
+// Dependent arithmetic, ~0.65 µs per item here (a 64-item job ~41 µs at 1 thread); the exact
+// figure does not matter: the same items run at every setting.
 float item_work(size_t item, float seed) {
   float x = seed + static_cast<float>(item);
   for (int k = 0; k < 400; ++k) x = x * 0.999f + 0.5f;
