@@ -49,9 +49,12 @@ void set_counters(benchmark::State& state, int64_t bytes_per_call, int64_t pixel
       benchmark::Counter(static_cast<double>(pixels_per_call) * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// OpenCV's Gaussian weights of poly_n 5 / poly_sigma 1.1 are not needed for speed: any
-// weights do; these are of the right size (radius 2).
-const float kG[3] = {0.40f, 0.24f, 0.06f}, kXg[3] = {0.0f, 0.24f, 0.12f}, kXxg[3] = {0.0f, 0.24f, 0.24f};
+// The paper's poly_n 5: the expansion's taps reach 5 pixels either side (11 in all, as
+// OpenCV's). Its Gaussian weights are not needed for speed: any weights of that size do.
+constexpr int kPolyN = 5;
+const float kG[kPolyN + 1] = {0.30f, 0.22f, 0.09f, 0.03f, 0.01f, 0.002f};
+const float kXg[kPolyN + 1] = {0.0f, 0.22f, 0.18f, 0.09f, 0.04f, 0.01f};
+const float kXxg[kPolyN + 1] = {0.0f, 0.22f, 0.36f, 0.27f, 0.16f, 0.05f};
 const double kIg[4] = {1.2, -0.3, 0.5, 0.9};
 
 void BM_PolyVertical(benchmark::State& state, Isa isa) {
@@ -60,10 +63,11 @@ void BM_PolyVertical(benchmark::State& state, Isa isa) {
   std::mt19937 rng(1);
   Rows img, t0, t1, t2;
   fill(&img, &rng, 0.0f, 255.0f);
-  const int pn = 2;
+  const int pn = kPolyN;
   for (auto _ : state)
     for (int y = pn; y < kRows - pn; ++y) {
-      const float* rows[5] = {img.row(y - 2), img.row(y - 1), img.row(y), img.row(y + 1), img.row(y + 2)};
+      const float* rows[2 * kPolyN + 1];
+      for (int i = -pn; i <= pn; ++i) rows[i + pn] = img.row(y + i);
       t->poly_vertical(rows, kG, kXg, kXxg, pn, t0.row(y), t1.row(y), t2.row(y), kWidth);
       benchmark::DoNotOptimize(t2.row(y));
     }
@@ -79,7 +83,7 @@ void BM_PolyHorizontal(benchmark::State& state, Isa isa) {
   fill(&t0, &rng, -500.0f, 500.0f);
   fill(&t1, &rng, -500.0f, 500.0f);
   fill(&t2, &rng, -500.0f, 500.0f);
-  const int pn = 2;
+  const int pn = kPolyN;
   for (auto _ : state)
     for (int y = 0; y < kRows; ++y) {
       float* const o[5] = {out[0].row(y), out[1].row(y), out[2].row(y), out[3].row(y), out[4].row(y)};

@@ -43,17 +43,33 @@ void sym_horizontal(const float* e, const float* k, int r, float* out, int n) {
   fs::sym_horizontal(e, k, r, out, x, n);
 }
 
-void poly_vertical(const float* const* rows, const float* g, const float* xg, const float* xxg, int pn,
-                   float* t0, float* t1, float* t2, int n) {
+// PN > 0 is pn known at compile time (the flow's poly_n 5 and 7): the taps unrolled with their
+// row pointers and coefficient vectors made once per call. PN = 0: any pn.
+template <int PN>
+void poly_vertical_taps(const float* const* rows, const float* g, const float* xg, const float* xxg, int pn,
+                        float* t0, float* t1, float* t2, int n) {
+  constexpr int kSlots = PN > 0 ? PN + 1 : 1;
+  fv g_v[kSlots], xg_v[kSlots], xxg_v[kSlots];
+  const float* up_rows[kSlots];
+  const float* down_rows[kSlots];
+  for (int k = 1; k < kSlots; ++k) {
+    g_v[k] = fv(g[k]);
+    xg_v[k] = fv(xg[k]);
+    xxg_v[k] = fv(xxg[k]);
+    up_rows[k] = rows[pn - k];
+    down_rows[k] = rows[pn + k];
+  }
+  const int taps = PN > 0 ? PN : pn;
   int x = 0;
   for (; x + kL <= n; x += kL) {
     fv a = ld(rows[pn] + x) * fv(g[0]), b(0.0f), c(0.0f);
-    for (int k = 1; k <= pn; ++k) {
-      const fv up = ld(rows[pn - k] + x), down = ld(rows[pn + k] + x);
+#pragma GCC unroll 8
+    for (int k = 1; k <= (PN > 0 ? PN : taps); ++k) {
+      const fv up = ld((PN > 0 ? up_rows[k] : rows[pn - k]) + x), down = ld((PN > 0 ? down_rows[k] : rows[pn + k]) + x);
       const fv p = up + down;
-      a = a + fv(g[k]) * p;
-      b = b + fv(xg[k]) * (down - up);
-      c = c + fv(xxg[k]) * p;
+      a = a + (PN > 0 ? g_v[k] : fv(g[k])) * p;
+      b = b + (PN > 0 ? xg_v[k] : fv(xg[k])) * (down - up);
+      c = c + (PN > 0 ? xxg_v[k] : fv(xxg[k])) * p;
     }
     a.store_unaligned(t0 + x);
     b.store_unaligned(t1 + x);
@@ -62,13 +78,23 @@ void poly_vertical(const float* const* rows, const float* g, const float* xg, co
   fs::poly_vertical(rows, g, xg, xxg, pn, t0, t1, t2, x, n);
 }
 
+void poly_vertical(const float* const* rows, const float* g, const float* xg, const float* xxg, int pn,
+                   float* t0, float* t1, float* t2, int n) {
+  if (pn == 5) poly_vertical_taps<5>(rows, g, xg, xxg, pn, t0, t1, t2, n);
+  else if (pn == 7) poly_vertical_taps<7>(rows, g, xg, xxg, pn, t0, t1, t2, n);
+  else poly_vertical_taps<0>(rows, g, xg, xxg, pn, t0, t1, t2, n);
+}
+
 // poly_horizontal's vector loop for one vector of doubles (kD pixels), the float work done on
 // kD-lane float vectors F and widened with one conversion each: on AVX-512 (F = AVX2's
 // 8 floats, D = 8 doubles) this saves the extract of every high half and the insert of every
 // result, where the 16-lane split needed them. b1 and b4 accumulate products of two floats
 // widened to double, which are exact (24 + 24 significant bits <= 53), so a fused
 // multiply-add rounds them once, as the reference's multiply then add does: the same bits.
-template <class FA, class DA>
+// PN > 0 is pn known at compile time (the flow's poly_n 5 and 7): the taps unrolled and their
+// coefficient vectors made once per call, not once per vector (their broadcasts and
+// float-to-double conversions were a sixth of the loop's instructions). PN = 0: any pn.
+template <class FA, class DA, int PN>
 int poly_horizontal_narrow(const float* t0, const float* t1, const float* t2, const float* g, const float* xg,
                            const float* xxg, int pn, const double ig[4], float* const out[5], int n) {
   using F = xsimd::batch<float, FA>;
@@ -78,14 +104,27 @@ int poly_horizontal_narrow(const float* t0, const float* t1, const float* t2, co
   const auto wide = [](const F& f) -> D { return simd::widen_to_double<FA, DA>(f); };
   const F g0(g[0]);
   const D ig11(ig[0]), ig03(ig[1]), ig33(ig[2]), ig55(ig[3]);
+  // Tap k's coefficients: made here for PN > 0, else at each use.
+  constexpr int kSlots = PN > 0 ? PN + 1 : 1;
+  F gk_v[kSlots], xgk_v[kSlots];
+  D gkd_v[kSlots], xxgkd_v[kSlots];
+  for (int k = 1; k < kSlots; ++k) {
+    gk_v[k] = F(g[k]);
+    xgk_v[k] = F(xg[k]);
+    gkd_v[k] = D(static_cast<double>(g[k]));
+    xxgkd_v[k] = D(static_cast<double>(xxg[k]));
+  }
+  const int taps = PN > 0 ? PN : pn;
   int x = 0;
   for (; x + kD <= n; x += kD) {
     D b1 = wide(F::load_unaligned(t0 + x) * g0), b3 = wide(F::load_unaligned(t1 + x) * g0);
     D b5 = wide(F::load_unaligned(t2 + x) * g0);
     D b2(0.0), b4(0.0), b6(0.0);
-    for (int k = 1; k <= pn; ++k) {
-      const F gk(g[k]), xgk(xg[k]);
-      const D gkd(static_cast<double>(g[k])), xxgkd(static_cast<double>(xxg[k]));
+#pragma GCC unroll 8
+    for (int k = 1; k <= (PN > 0 ? PN : taps); ++k) {
+      const F gk = PN > 0 ? gk_v[k] : F(g[k]), xgk = PN > 0 ? xgk_v[k] : F(xg[k]);
+      const D gkd = PN > 0 ? gkd_v[k] : D(static_cast<double>(g[k]));
+      const D xxgkd = PN > 0 ? xxgkd_v[k] : D(static_cast<double>(xxg[k]));
       const F a0p = F::load_unaligned(t0 + x + k), a0m = F::load_unaligned(t0 + x - k);
       const D tg = wide(a0p + a0m);
       b1 = xsimd::fma(tg, gkd, b1);
@@ -110,7 +149,10 @@ template <class A>
 void poly_horizontal_for(const float* t0, const float* t1, const float* t2, const float* g, const float* xg,
                          const float* xxg, int pn, const double ig[4], float* const out[5], int n) {
   if constexpr (simd::HasNarrowFloat<A>::value) {
-    const int x = poly_horizontal_narrow<typename simd::HasNarrowFloat<A>::arch, A>(t0, t1, t2, g, xg, xxg, pn, ig, out, n);
+    using FA = typename simd::HasNarrowFloat<A>::arch;
+    const int x = pn == 5   ? poly_horizontal_narrow<FA, A, 5>(t0, t1, t2, g, xg, xxg, pn, ig, out, n)
+                  : pn == 7 ? poly_horizontal_narrow<FA, A, 7>(t0, t1, t2, g, xg, xxg, pn, ig, out, n)
+                            : poly_horizontal_narrow<FA, A, 0>(t0, t1, t2, g, xg, xxg, pn, ig, out, n);
     fs::poly_horizontal(t0, t1, t2, g, xg, xxg, pn, ig, out, x, n);
     return;
   }

@@ -37,14 +37,16 @@ bool same_bits(const float* a, const float* b, int n) { return std::memcmp(a, b,
 TEST(FarnebackRows, SeparableAndPolyKernelsMatchTheReferenceOnEveryIsa) {
   std::mt19937 rng(11);
   const std::vector<float> k = {0.4f, 0.2f, 0.08f, 0.02f};  // radius 3
-  const std::vector<float> g = {0.3f, 0.2f, 0.1f, 0.04f, 0.01f, 0.003f}, xg = {0, 0.2f, 0.2f, 0.12f, 0.04f, 0.015f},
-                           xxg = {0, 0.2f, 0.4f, 0.36f, 0.16f, 0.075f};
+  // Up to radius 7 (poly_n 7): the vector kernels unroll 5 and 7 and loop over any other.
+  const std::vector<float> g = {0.3f, 0.2f, 0.1f, 0.04f, 0.01f, 0.003f, 0.0011f, 0.0004f},
+                           xg = {0, 0.2f, 0.2f, 0.12f, 0.04f, 0.015f, 0.0066f, 0.0028f},
+                           xxg = {0, 0.2f, 0.4f, 0.36f, 0.16f, 0.075f, 0.0396f, 0.0196f};
   const double ig[4] = {0.7f, -0.3f, 0.45f, 0.9f};
   const FarnebackRowTable& ref = farneback_rows_reference();
   for (int n : kLengths) {
-    Rows in(&rng, n, 11), want(&rng, n, 8), got(&rng, n, 8);
+    Rows in(&rng, n, 15), want(&rng, n, 8), got(&rng, n, 8);
     std::vector<const float*> rows;
-    for (int i = 0; i < 11; ++i) rows.push_back(in.row(i));
+    for (int i = 0; i < 15; ++i) rows.push_back(in.row(i));
     for (Isa isa : available_isas()) {
       const FarnebackRowTable& t = farneback_rows_for(isa);
       ref.sym_vertical(rows.data(), k.data(), 3, want.row(0), n);
@@ -53,7 +55,7 @@ TEST(FarnebackRows, SeparableAndPolyKernelsMatchTheReferenceOnEveryIsa) {
       ref.sym_horizontal(in.row(5), k.data(), 3, want.row(1), n);
       t.sym_horizontal(in.row(5), k.data(), 3, got.row(1), n);
       ASSERT_TRUE(same_bits(want.row(1), got.row(1), n)) << isa_name(isa) << " sym_horizontal n=" << n;
-      for (int pn : {5, 2}) {
+      for (int pn : {5, 7, 2}) {
         ref.poly_vertical(rows.data(), g.data(), xg.data(), xxg.data(), pn, want.row(0), want.row(1), want.row(2), n);
         t.poly_vertical(rows.data(), g.data(), xg.data(), xxg.data(), pn, got.row(0), got.row(1), got.row(2), n);
         for (int r = 0; r < 3; ++r) ASSERT_TRUE(same_bits(want.row(r), got.row(r), n)) << isa_name(isa) << " poly_vertical";
