@@ -171,42 +171,48 @@ bool FarnebackFlow::use_blocks(int w, int m) const {
   return true;
 }
 
-void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane* out) {
+void FarnebackFlow::grow_blur_scratch(Scratch* s, int W, const Level& lv) {
+  const int r = static_cast<int>(lv.blur.size()) - 1;
+  grow(&s->a, W + 2 * r);
+  grow(&s->b, W + 1);
+  grow(&s->ptrs, 2 * r + 1);
+}
+
+void FarnebackFlow::blurred_row(const Plane& full, const Level& lv, int sy, float* dst, Scratch& s) const {
   const std::vector<float>& k = lv.blur;
-  const int w = lv.w, h = lv.h;
   const int r = static_cast<int>(k.size()) - 1, W = full.w, H = full.h;
+  float* vert = s.a.data() + r;
+  for (int i = -r; i <= r; ++i) s.ptrs[static_cast<size_t>(i + r)] = full.row(reflect101(sy + i, H));
+  t_->sym_vertical(s.ptrs.data(), k.data(), r, vert, W);
+  extend_row(vert, W, r, /*reflect=*/true);
+  if (lv.w == W && lv.h == H) {
+    t_->sym_horizontal(vert, k.data(), r, dst, W);
+    return;
+  }
+  // Blurred horizontally in full (vector rows), then resampled.
+  float* blurred = s.b.data();
+  t_->sym_horizontal(vert, k.data(), r, blurred, W);
+  blurred[W] = blurred[W - 1];  // the resampler reads one past its last tap (then discards it)
+  t_->resample_row(blurred, lv.image_x.index.data(), lv.image_x.frac.data(), dst, lv.w);
+}
+
+void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane* out) {
+  const int w = lv.w, h = lv.h;
   out->resize(w, h);
-  const bool same = (w == W && h == H);
-  const LinearTaps& xt = lv.image_x;
+  const bool same = (w == full.w && h == full.h);
   const LinearTaps& yt = lv.image_y;
   parallel_rows(h, [&](int y0, int y1, Scratch& s) {
-    grow(&s.a, W + 2 * r);
-    grow(&s.b, W + 1);
     grow(&s.c, w);
     grow(&s.d, w);
-    grow(&s.ptrs, 2 * r + 1);
-    float* vert = s.a.data() + r;
-    // Blurred source row `sy`, horizontally resampled to w columns, into `dst`.
-    auto blurred_resampled_row = [&](int sy, float* dst) {
-      for (int i = -r; i <= r; ++i) s.ptrs[static_cast<size_t>(i + r)] = full.row(reflect101(sy + i, H));
-      t_->sym_vertical(s.ptrs.data(), k.data(), r, vert, W);
-      extend_row(vert, W, r, /*reflect=*/true);
-      if (same) {
-        t_->sym_horizontal(vert, k.data(), r, dst, W);
-        return;
-      }
-      // Blurred horizontally in full (vector rows), then resampled.
-      float* blurred = s.b.data();
-      t_->sym_horizontal(vert, k.data(), r, blurred, W);
-      blurred[W] = blurred[W - 1];  // the resampler reads one past its last tap (then discards it)
-      t_->resample_row(blurred, xt.index.data(), xt.frac.data(), dst, w);
-    };
+    grow_blur_scratch(&s, full.w, lv);
     SourceRowCache cache(s.c.data(), s.d.data());
-    auto row_of = [&](int sy) { return cache.get(sy, blurred_resampled_row); };
+    auto row_of = [&](int sy) {
+      return cache.get(sy, [&](int r, float* dst) { blurred_row(full, lv, r, dst, s); });
+    };
     for (int y = y0; y < y1; ++y) {
       float* o = out->row(y);
       if (same) {
-        blurred_resampled_row(y, o);
+        blurred_row(full, lv, y, o, s);
         continue;
       }
       const int sy = yt.index[static_cast<size_t>(y)];
@@ -223,28 +229,48 @@ void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane*
   }, kBalancedGrain);
 }
 
-void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
+void FarnebackFlow::grow_poly_scratch(Scratch* s, int w) const {
+  for (auto* v : {&s->a, &s->b, &s->c}) grow(v, w + 2 * poly_n_);
+  grow(&s->ptrs, 2 * poly_n_ + 1);
+}
+
+void FarnebackFlow::poly_row(const Plane& img, Plane* r, int y, Scratch& s) const {
   const int w = img.w, h = img.h, n = poly_n_;
-  for (int p = 0; p < 5; ++p) r[p].resize(w, h);
-  parallel_rows(h, [&](int y0, int y1, Scratch& s) {
-    for (auto* v : {&s.a, &s.b, &s.c}) grow(v, w + 2 * n);
-    grow(&s.ptrs, 2 * n + 1);
-    float* t0 = s.a.data() + n;
-    float* t1 = s.b.data() + n;
-    float* t2 = s.c.data() + n;
-    for (int y = y0; y < y1; ++y) {
-      for (int k = 0; k <= n; ++k) {
-        s.ptrs[static_cast<size_t>(n - k)] = img.row(clampi(y - k, h));
-        s.ptrs[static_cast<size_t>(n + k)] = img.row(clampi(y + k, h));
-      }
-      t_->poly_vertical(s.ptrs.data(), poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, t0, t1, t2, w);
-      extend_row(t0, w, n, false);
-      extend_row(t1, w, n, false);
-      extend_row(t2, w, n, false);
-      float* const out[5] = {r[0].row(y), r[1].row(y), r[2].row(y), r[3].row(y), r[4].row(y)};
-      t_->poly_horizontal(t0, t1, t2, poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, poly_ig_, out, w);
-    }
+  float* t0 = s.a.data() + n;
+  float* t1 = s.b.data() + n;
+  float* t2 = s.c.data() + n;
+  for (int k = 0; k <= n; ++k) {
+    s.ptrs[static_cast<size_t>(n - k)] = img.row(clampi(y - k, h));
+    s.ptrs[static_cast<size_t>(n + k)] = img.row(clampi(y + k, h));
+  }
+  t_->poly_vertical(s.ptrs.data(), poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, t0, t1, t2, w);
+  extend_row(t0, w, n, false);
+  extend_row(t1, w, n, false);
+  extend_row(t2, w, n, false);
+  float* const out[5] = {r[0].row(y), r[1].row(y), r[2].row(y), r[3].row(y), r[4].row(y)};
+  t_->poly_horizontal(t0, t1, t2, poly_g_.data(), poly_xg_.data(), poly_xxg_.data(), n, poly_ig_, out, w);
+}
+
+void FarnebackFlow::poly_expand(const Plane& img, Plane* r) {
+  for (int p = 0; p < 5; ++p) r[p].resize(img.w, img.h);
+  parallel_rows(img.h, [&](int y0, int y1, Scratch& s) {
+    grow_poly_scratch(&s, img.w);
+    for (int y = y0; y < y1; ++y) poly_row(img, r, y, s);
   }, kBalancedGrain);
+}
+
+void FarnebackFlow::expand_full_level_rows(int slot, int first, Scratch& s, std::atomic<int>* ready) {
+  const Level& lv = levels_[0];
+  const int h = lv.h, n = poly_n_;
+  Plane* r = &level_r_[slot][0];
+  grow_blur_scratch(&s, full_.w, lv);
+  grow_poly_scratch(&s, lv.w);
+  int made = first > 0 ? std::min(h, first + n) : 0;  // rows of the level image made
+  for (int y = first; y < h; ++y) {
+    for (; made <= std::min(h - 1, y + n); ++made) blurred_row(full_, lv, made, level_img_.row(made), s);
+    poly_row(level_img_, r, y, s);
+    ready->store(y + 1, std::memory_order_release);
+  }
 }
 
 void FarnebackFlow::update_matrix_row(int y, float* const out[5], int x_begin, int x_end, int part) const {
@@ -613,7 +639,7 @@ void FarnebackFlow::iterate_opencv_pipeline(int m, int winsize) {
   });
 }
 
-void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int iterations) {
+void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int iterations, bool expand_next) {
   const int w = u_.w, h = u_.h, threads = pool_->threads();
   const double scale = 1.0 / (winsize * winsize);
   // Each iteration is iterate_opencv_box's sweep with one part (whole rows, the flow in place), and
@@ -630,6 +656,15 @@ void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int ite
   // part of the last sweep measured no faster (docs/performance-log.md, fifteenth session): making
   // its matrix rows ahead of it (as iterate_opencv_pipeline's helpers; those rows cross cores), or
   // taking over its right half of the columns from the batch it arrives at (slower).
+  // With expand_next (the full-resolution level, part of its next frame's expansion left to
+  // the sweeps: deferred_slot_), the thread of rank 1 first expands that frame's rows from
+  // deferred_from_ on, one by one, and sweep 0 follows it down: on 2 threads that thread runs
+  // 2 sweeps to the lead's 3 and had most of a sweep to spare in some minutes, while the
+  // expansion split by rows before the level took ~0.5 ms of a ~7 ms pair. Sweep 0 makes
+  // matrix row q once the rows of R1 its taps can read are expanded (rows_read_below; rows
+  // above q are made first). Every R1 row has its bits whoever makes it when. The pair at 2
+  // threads 0.954 of its time before, the stream 0.967 (12 alternating rounds each of
+  // bench_frame_dynamics, tools/scripts/ab_bench.sh).
   const int batches = box_batches(h);
   const auto last_row = [&](int j) { return box_last_row(j, h, m); };
   if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(static_cast<size_t>(threads));
@@ -639,9 +674,13 @@ void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int ite
   const auto flow_row = [&](int pl, int y) -> float* { return (pl == 0 ? u_ : v_).row(y); };
   const int lead = (lead_fixed_ >= 0 ? lead_fixed_ : sweep_lead_[li]) % threads;
   std::fill(sweep_busy_.begin(), sweep_busy_.end(), SweepBusy{});  // threads entries (grow_sweep_counters)
+  const int expanding_slot = expand_next ? deferred_slot_ : -1;
+  next_rows_expanded_.store(expanding_slot >= 0 ? deferred_from_ : h, std::memory_order_relaxed);
+  std::chrono::steady_clock::duration expanding{0};  // the expansion's time on rank 1
   pool_->parallel_for(static_cast<size_t>(threads), [&](size_t tb, size_t te, int) {
     for (size_t tt = tb; tt < te; ++tt) {
       const int t = static_cast<int>(tt);
+      const int rank = (t - lead + threads) % threads;
       Scratch& s = scratch_[static_cast<size_t>(t)];
       grow_box_scratch(&s, w, m);
       const auto ring = [&](int p, int q) { return s.ring_row(p, q, ring_rows, w); };
@@ -650,6 +689,20 @@ void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int ite
       const auto start = std::chrono::steady_clock::now();
       std::chrono::steady_clock::duration waited{0};
       int sweeps = 0;
+      // Rows of R1 beyond a matrix row its taps may read (sweep 0 with expand_next), from the
+      // largest downward flow (minmax skips NaN, which reads nothing).
+      int r1_reach = 0;
+      if (expanding_slot >= 0 && rank == 0) {
+        float lo = 0.0f, hi = 0.0f;
+        for (int y = 0; y < h; ++y) t_->minmax(v_.row(y), w, &lo, &hi);
+        r1_reach = rows_read_below(hi, h);
+      }
+      if (expanding_slot >= 0 && rank == 1) {  // the expansion's time is not this thread's sweeps'
+        const auto t0 = std::chrono::steady_clock::now();
+        expand_full_level_rows(expanding_slot, deferred_from_, s, &next_rows_expanded_);
+        expanding = std::chrono::steady_clock::now() - t0;
+        waited += expanding;
+      }
       // Thread t takes every threads-th sweep from its rank after the lead: the lead runs
       // sweeps 0, threads, 2 threads, ..., the most of any thread when they do not divide.
       for (int sw = (t - lead + threads) % threads; sw < iterations; sw += threads, ++sweeps) {
@@ -657,6 +710,8 @@ void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int ite
           // Sweep sw - 1 has solved the batches holding this batch's new matrix rows.
           const int need = std::min(batches, last_row(j) / kBoxSolveRows + 1);
           if (sw > 0) timed_wait(sweep_solved_[sw - 1], need, &waited);
+          if (sw == 0 && expanding_slot >= 0)
+            timed_wait(next_rows_expanded_, std::min(h, last_row(j) + r1_reach + 1), &waited);
           for (int q = last_row(j - 1) + 1; q <= last_row(j); ++q) {
             float* const out[5] = {ring(0, q), ring(1, q), ring(2, q), ring(3, q), ring(4, q)};
             update_matrix_row(q, out, 0, w);
@@ -668,7 +723,36 @@ void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int ite
       sweep_busy_[static_cast<size_t>(t)] = SweepBusy{std::chrono::steady_clock::now() - start - waited, sweeps};
     }
   });
+  if (expanding_slot >= 0) {
+    // Balance for the next frame: rank 1's expansion and sweeps against the lead's sweeps.
+    // Which side has time to spare moves with the VM's phases (rank 1's sweeps took 1.1-1.35x
+    // the lead's per sweep in some minutes, throwaway timers here; in others it idled for most
+    // of one), so half the difference moves to or from the rows expanded before the level, at
+    // this frame's cost per row. With all rows deferred and 16 rows moved per frame instead,
+    // the pair ran 7 % slower than before in some minutes (20 of 20 alternating rounds).
+    const double lead_busy = std::chrono::duration<double>(sweep_busy_[static_cast<size_t>(lead)].busy).count();
+    const double rank1_busy =
+        std::chrono::duration<double>(sweep_busy_[static_cast<size_t>((lead + 1) % threads)].busy + expanding).count();
+    const int rows_here = h - deferred_from_;
+    if (rows_here < 16) {
+      if (lead_busy > rank1_busy) full_level_pre_rows_ -= 16;  // nothing to measure a row by: try some
+    } else {
+      const double per_row = std::chrono::duration<double>(expanding).count() / rows_here;
+      const double move = 0.5 * (rank1_busy - lead_busy) / std::max(per_row, 1e-9);
+      full_level_pre_rows_ += static_cast<int>(std::max(-0.25 * h, std::min(0.25 * h, move)));
+    }
+    full_level_pre_rows_ = std::max(0, std::min(h, full_level_pre_rows_));
+    deferred_slot_ = -1;
+  }
   sweep_lead_[li] = next_sweep_lead(sweep_busy_, lead);
+}
+
+int FarnebackFlow::rows_read_below(float max_down, int h) {
+  // Row y + dy's taps are rows floor(y + dy) and the one below; the 3x3 block of flow within a
+  // pixel reads row y + 1 whatever the flow. One row more for safety; an unbounded or
+  // image-sized flow waits for every row.
+  if (!(max_down < static_cast<float>(h))) return h;
+  return 2 + static_cast<int>(std::ceil(std::max(max_down, 0.0f)));
 }
 
 int FarnebackFlow::next_sweep_lead(const std::vector<SweepBusy>& busy, int lead) {
@@ -747,6 +831,7 @@ bool FarnebackFlow::prepare_levels(int W, int H, const FarnebackParams& p) {
   levels_.assign(static_cast<size_t>(count + 1), Level{});
   split_shift_.assign(levels_.size(), pending_shift_);
   sweep_lead_.assign(levels_.size(), 0);
+  full_level_pre_rows_ = 0;
   split_timing_.assign(levels_.size(), SplitTiming{});
   split_used_.assign(levels_.size(), BoxSplit::kColumns);
   for (int k = 0; k <= count; ++k) {
@@ -791,7 +876,7 @@ Status FarnebackFlow::check_call(ConstPlane8 next, const FarnebackParams& p, Flo
   return Status::Ok();
 }
 
-void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot) {
+void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot, bool defer_full_level) {
   const int W = frame.width, H = frame.height;
   full_.resize(W, H);
   parallel_rows(H, [&](int y0, int y1, Scratch&) {
@@ -802,11 +887,42 @@ void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot) {
     }
   }, kBalancedGrain);
   for (size_t li = 0; li < levels_.size(); ++li) {
-    build_level_image(full_, levels_[li], &level_img_);
-    poly_expand(level_img_, &level_r_[slot][5 * li]);
     // The column blocks of this slot are another frame's: iterate_opencv_box copies them anew.
     for (ColumnBlock& b : level_rb_[slot][li]) b.planes = 0;
+    if (li == 0 && defer_full_level) continue;
+    const auto start = std::chrono::steady_clock::now();
+    build_level_image(full_, levels_[li], &level_img_);
+    poly_expand(level_img_, &level_r_[slot][5 * li]);
+    if (li == 0) full_level_expansion_ = std::chrono::steady_clock::now() - start;
   }
+  // A deferred full-resolution level is expanded by iterate_opencv_sweeps (or by
+  // solve_levels), from full_ and into level_img_, which nothing else writes until then;
+  // its first deferred_from_ rows here, by every thread (full_level_pre_rows_, balanced
+  // after each frame by iterate_opencv_sweeps).
+  deferred_slot_ = defer_full_level ? slot : -1;
+  if (!defer_full_level) return;
+  const Level& lv = levels_[0];
+  Plane* r = &level_r_[slot][0];
+  level_img_.resize(lv.w, lv.h);
+  for (int p = 0; p < 5; ++p) r[p].resize(lv.w, lv.h);
+  deferred_from_ = std::min(lv.h, std::max(0, full_level_pre_rows_));
+  const auto start = std::chrono::steady_clock::now();
+  full_level_expansion_ = std::chrono::steady_clock::duration{0};
+  if (deferred_from_ == 0) return;
+  parallel_rows(std::min(lv.h, deferred_from_ + poly_n_), [&](int y0, int y1, Scratch& s) {
+    grow_blur_scratch(&s, W, lv);
+    for (int y = y0; y < y1; ++y) blurred_row(full_, lv, y, level_img_.row(y), s);
+  }, kBalancedGrain);
+  parallel_rows(deferred_from_, [&](int y0, int y1, Scratch& s) {
+    grow_poly_scratch(&s, lv.w);
+    for (int y = y0; y < y1; ++y) poly_row(level_img_, r, y, s);
+  }, kBalancedGrain);
+  full_level_expansion_ = std::chrono::steady_clock::now() - start;
+}
+
+bool FarnebackFlow::full_level_follows_sweeps(const FarnebackParams& p) const {
+  return pool_ != nullptr && pool_->threads() > 1 && !p.gaussian_window && p.opencv_box_sums &&
+         choose_box_split(0) == BoxSplit::kSweeps;
 }
 
 void FarnebackFlow::setup(const FarnebackParams& p, int W, int H) {
@@ -829,7 +945,7 @@ Status FarnebackFlow::compute(ConstPlane8 prev, ConstPlane8 next, const Farnebac
   IRTRACK_RETURN_IF_ERROR(check_call(next, p, u, v));
   setup(p, prev.width, prev.height);
   expand_frame(prev, prev_slot_);
-  expand_frame(next, 1 - prev_slot_);
+  expand_frame(next, 1 - prev_slot_, full_level_follows_sweeps(p));
   solve_levels(p, u, v);
   return Status::Ok();
 }
@@ -840,7 +956,7 @@ Status FarnebackFlow::compute_next(ConstPlane8 next, const FarnebackParams& p, F
   if (!have_prev_ || next.width != stream_w_ || next.height != stream_h_)
     return Status::Error("farneback: compute_next needs an earlier frame of the same size and parameters "
                          "(call push_frame or compute first)");
-  expand_frame(next, 1 - prev_slot_);
+  expand_frame(next, 1 - prev_slot_, full_level_follows_sweeps(p));
   solve_levels(p, u, v);
   return Status::Ok();
 }
@@ -878,6 +994,7 @@ Status FarnebackFlow::reserve(int width, int height, const FarnebackParams& p) {
   std::fill(split_timing_.begin(), split_timing_.end(), SplitTiming{});
   std::fill(split_shift_.begin(), split_shift_.end(), pending_shift_);
   std::fill(sweep_lead_.begin(), sweep_lead_.end(), 0);
+  full_level_pre_rows_ = 0;
   have_prev_ = false;
   return st;
 }
@@ -962,8 +1079,19 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
     const BoxSplit split = opencv_box ? choose_box_split(li) : BoxSplit::kColumns;
     split_used_[li] = split;
     const auto started = std::chrono::steady_clock::now();
+    // The next frame's full-resolution level, if its expansion was left to the sweeps.
+    const bool follow = li == 0 && deferred_slot_ >= 0 && opencv_box && split == BoxSplit::kSweeps;
+    if (li == 0 && deferred_slot_ >= 0 && !follow) {  // (not expected: the split was known; timed)
+      build_level_image(full_, levels_[0], &level_img_);
+      poly_expand(level_img_, &level_r_[deferred_slot_][0]);
+      deferred_slot_ = -1;
+    }
+    // The full-resolution level is timed with the part of the next frame's expansion made
+    // before it (all of it for the splits other than the sweeps), so that kAuto compares like
+    // with like.
+    const auto expansion = li == 0 ? full_level_expansion_ : std::chrono::steady_clock::duration{0};
     if (opencv_box && split == BoxSplit::kSweeps) {
-      iterate_opencv_sweeps(li, m, p.winsize, p.iterations);
+      iterate_opencv_sweeps(li, m, p.winsize, p.iterations, follow);
     } else {
       for (int it = 0; it < p.iterations; ++it) {
         if (opencv_box && split == BoxSplit::kPipeline) iterate_opencv_pipeline(m, p.winsize);
@@ -986,7 +1114,7 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
       });
       flow_in_blocks_ = false;
     }
-    if (opencv_box) record_box_split(li, split, std::chrono::steady_clock::now() - started);
+    if (opencv_box) record_box_split(li, split, std::chrono::steady_clock::now() - started + expansion);
     // Two parts: move their boundary 16 columns towards the part that worked less (content and
     // the two CPUs' speeds both differ), for the next frame. Where the columns are split
     // changes no bits, only the time.

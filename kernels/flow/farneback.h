@@ -105,6 +105,11 @@ class FarnebackFlow {
   // fixes it (`thread` in [0, threads), or -1 for the default; for tests — the flow's bits
   // never depend on it).
   void set_sweep_lead(int thread) { lead_fixed_ = thread; }
+  // With whole sweeps on several threads the next frame's full-resolution level is expanded
+  // beside its sweeps: its first `rows` rows with the other levels, by every thread, the rest
+  // by the thread of rank 1 while sweep 0 follows it down (balanced after each frame, so this
+  // holds for the next call only; for tests — the flow's bits never depend on it).
+  void set_full_level_pre_rows(int rows) { full_level_pre_rows_ = rows; }
   // The lead the next call's sweeps take at pyramid level `level` (with none fixed).
   int sweep_lead(int level) const {
     return level >= 0 && level < static_cast<int>(sweep_lead_.size()) ? sweep_lead_[static_cast<size_t>(level)] : 0;
@@ -117,6 +122,11 @@ class FarnebackFlow {
   // The next lead after a call with `busy` per thread: the thread with the lowest busy time
   // per sweep if that is more than 3 % below the current lead's, else the current lead.
   static int next_sweep_lead(const std::vector<SweepBusy>& busy, int lead);
+
+  // How many rows below a matrix row the matrix update's taps can read in the next frame's
+  // expansion when the flow moves at most max_down rows down (h: the level's height, returned
+  // when the flow is unbounded): how far sweep 0 stays behind that expansion.
+  static int rows_read_below(float max_down, int h);
 
   // The pyramid sizes compute() will use for a W x H input (for tests and tools).
   static int level_count(int width, int height, const FarnebackParams& params);
@@ -237,10 +247,26 @@ class FarnebackFlow {
   bool prepare_levels(int width, int height, const FarnebackParams& params);
   Status check_call(ConstPlane8 next, const FarnebackParams& params, FloatPlane u, FloatPlane v);
   void setup(const FarnebackParams& params, int width, int height);
-  void expand_frame(ConstPlane8 frame, int slot);
+  // Frame's pyramid and expansion into level_r_[slot]; with defer_full_level all but the
+  // full-resolution level, which iterate_opencv_sweeps expands while its first sweep runs
+  // (deferred_slot_).
+  void expand_frame(ConstPlane8 frame, int slot, bool defer_full_level = false);
+  // Whether the next frame's full-resolution expansion can follow its level's sweeps: several
+  // threads, the OpenCV box and whole sweeps at level 0.
+  bool full_level_follows_sweeps(const FarnebackParams& params) const;
+  // The deferred full-resolution level of frame `slot` from row `first` on, row by row on this
+  // thread (its scratch s), each row's count published in *ready once its 5 planes are written.
+  void expand_full_level_rows(int slot, int first, Scratch& s, std::atomic<int>* ready);
   void solve_levels(const FarnebackParams& params, FloatPlane u, FloatPlane v);
   void build_level_image(const Plane& full, const Level& level, Plane* out);
+  // Source row sy of `full` blurred and resampled to the level's width (OpenCV's per-level
+  // GaussianBlur then resize, one row), into dst; s sized by grow_blur_scratch.
+  void blurred_row(const Plane& full, const Level& level, int sy, float* dst, Scratch& s) const;
+  static void grow_blur_scratch(Scratch* s, int full_width, const Level& level);
   void poly_expand(const Plane& img, Plane* r);
+  // Row y of img's polynomial expansion into the 5 planes r; s sized by grow_poly_scratch.
+  void poly_row(const Plane& img, Plane* r, int y, Scratch& s) const;
+  void grow_poly_scratch(Scratch* s, int w) const;
   // FarnebackUpdateMatrices of row y (current level, current flow) into `out`, columns
   // [x_begin, x_end); with part >= 0 from that column part's blocks.
   void update_matrix_row(int y, float* const out[5], int x_begin, int x_end, int part = -1) const;
@@ -254,7 +280,7 @@ class FarnebackFlow {
   // the thread of rank s mod threads counted from the level's lead), each following the one
   // before down the rows (at least 2 threads); then the level's next lead from the threads'
   // busy times.
-  void iterate_opencv_sweeps(size_t li, int m, int winsize, int iterations);
+  void iterate_opencv_sweeps(size_t li, int m, int winsize, int iterations, bool expand_next = false);
   // A box sweep's buffers in s: the ring of matrix rows w wide (room for either sweep's
   // ring), the vertical sums, box_rows_f64's scratch, the row pointers.
   static void grow_box_scratch(Scratch* s, int w, int m);
@@ -278,6 +304,14 @@ class FarnebackFlow {
   std::vector<Scratch> scratch_;
   Plane full_;             // the frame being expanded, as float
   Plane level_img_;        // one image at the current level
+  // The slot whose full-resolution level is still to expand (-1: none), the time the last
+  // full-resolution expansion made in expand_frame took, and the rows iterate_opencv_sweeps'
+  // expansion of that level has made.
+  int deferred_slot_ = -1;
+  int deferred_from_ = 0;        // its rows before this were expanded with the other levels
+  int full_level_pre_rows_ = 0;  // how many that is for the next frame
+  std::chrono::steady_clock::duration full_level_expansion_{0};
+  std::atomic<int> next_rows_expanded_{0};
   // Polynomial coefficients, 5 planes per level, of two frames: slot prev_slot_ holds the
   // previous frame, the other slot the next one.
   std::vector<Plane> level_r_[2];

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -137,6 +138,48 @@ TEST(Farneback, WholeSweepsLedByAnyThreadGiveTheReferenceBits) {
       }
     }
   }
+}
+
+// The next frame's full-resolution level expanded beside the sweeps (rank 1 expands, sweep 0
+// follows it down): any split of its rows between before and during the sweeps, any lead,
+// pairs and streams, flow reaching up to 7 rows down (sweep 0 waits for the rows its taps
+// read): the one-thread bits.
+TEST(Farneback, FullLevelExpandedBesideTheSweepsGivesTheReferenceBits) {
+  const int w = 160, h = 128;
+  const auto a = texture(w, h, 0, 0, 8), b = texture(w, h, 1.5, 7.0, 8), c = texture(w, h, -2.0, 3.5, 8);
+  const FarnebackParams p;
+  const Flow ref_ab = run(a, b, w, h, p, &farneback_rows_reference(), nullptr);
+  const Flow ref_bc = run(b, c, w, h, p, &farneback_rows_reference(), nullptr);
+  for (int threads : {2, 3}) {
+    ThreadPool pool(threads);
+    for (int pre_rows : {0, 1, 37, h - 1, h})
+      for (int lead = 0; lead < 2; ++lead) {
+        FarnebackFlow ff;
+        ff.set_thread_pool(&pool);
+        ff.set_box_split(FarnebackFlow::BoxSplit::kSweeps);
+        ff.set_sweep_lead(lead);
+        Flow got(w, h);
+        ff.set_full_level_pre_rows(pre_rows);
+        ASSERT_TRUE(ff.compute({a.data(), w, h, w}, {b.data(), w, h, w}, p, {got.u.data(), w, h, w},
+                               {got.v.data(), w, h, w}).ok());
+        ASSERT_TRUE(ref_ab == got) << "pair, threads " << threads << " pre_rows " << pre_rows << " lead " << lead;
+        ff.set_full_level_pre_rows(pre_rows);
+        ASSERT_TRUE(ff.compute_next({c.data(), w, h, w}, p, {got.u.data(), w, h, w}, {got.v.data(), w, h, w}).ok());
+        ASSERT_TRUE(ref_bc == got) << "stream, threads " << threads << " pre_rows " << pre_rows << " lead " << lead;
+      }
+  }
+}
+
+// Sweep 0's distance behind the expansion: the 3x3 block's row below and the flow's reach, and
+// the whole level for flow as tall as the level or unbounded.
+TEST(Farneback, RowsReadBelowCoverTheFlowsReach) {
+  EXPECT_EQ(FarnebackFlow::rows_read_below(0.0f, 512), 2);
+  EXPECT_EQ(FarnebackFlow::rows_read_below(-30.0f, 512), 2);  // upward flow reads rows made already
+  EXPECT_EQ(FarnebackFlow::rows_read_below(0.4f, 512), 3);
+  EXPECT_EQ(FarnebackFlow::rows_read_below(7.0f, 512), 9);
+  EXPECT_EQ(FarnebackFlow::rows_read_below(7.01f, 512), 10);
+  EXPECT_EQ(FarnebackFlow::rows_read_below(600.0f, 512), 512);
+  EXPECT_EQ(FarnebackFlow::rows_read_below(std::numeric_limits<float>::infinity(), 512), 512);
 }
 
 // The lead goes to the thread with the least busy time per sweep once that is more than 3 %
