@@ -725,7 +725,7 @@ void FarnebackFlow::iterate_opencv_sweeps(size_t li, int m, int winsize, int ite
   });
   if (expanding_slot >= 0) {
     // Balance for the next frame: rank 1's expansion and sweeps against the lead's sweeps.
-    // Which side has time to spare moves with the VM's phases (rank 1's sweeps took 1.1-1.35x
+    // Which side has time to spare moves with the VM's phases (rank 1's sweeps took 1.2-1.4x
     // the lead's per sweep in some minutes, throwaway timers here; in others it idled for most
     // of one), so half the difference moves to or from the rows expanded before the level, at
     // this frame's cost per row. With all rows deferred and 16 rows moved per frame instead,
