@@ -207,7 +207,7 @@ void FarnebackFlow::build_level_image(const Plane& full, const Level& lv, Plane*
     grow_blur_scratch(&s, full.w, lv);
     SourceRowCache cache(s.c.data(), s.d.data());
     auto row_of = [&](int sy) {
-      return cache.get(sy, [&](int r, float* dst) { blurred_row(full, lv, r, dst, s); });
+      return cache.get(sy, [&](int row, float* dst) { blurred_row(full, lv, row, dst, s); });
     };
     for (int y = y0; y < y1; ++y) {
       float* o = out->row(y);

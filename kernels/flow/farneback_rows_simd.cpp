@@ -93,7 +93,8 @@ void poly_vertical(const float* const* rows, const float* g, const float* xg, co
 // multiply-add rounds them once, as the reference's multiply then add does: the same bits.
 // PN > 0 is pn known at compile time (the flow's poly_n 5 and 7): the taps unrolled and their
 // coefficient vectors made once per call, not once per vector (their broadcasts and
-// float-to-double conversions were a sixth of the loop's instructions). PN = 0: any pn.
+// float-to-double conversions were about 6 of each tap's 35 instructions, perf annotate).
+// PN = 0: any pn.
 template <class FA, class DA, int PN>
 int poly_horizontal_narrow(const float* t0, const float* t1, const float* t2, const float* g, const float* xg,
                            const float* xxg, int pn, const double ig[4], float* const out[5], int n) {
