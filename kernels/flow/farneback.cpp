@@ -895,8 +895,8 @@ void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot, bool defer_full_le
     poly_expand(level_img_, &level_r_[slot][5 * li]);
     if (li == 0) full_level_expansion_ = std::chrono::steady_clock::now() - start;
   }
-  // A deferred full-resolution level is expanded by iterate_opencv_sweeps (or by
-  // solve_levels), from full_ and into level_img_, which nothing else writes until then;
+  // A deferred full-resolution level is expanded by iterate_opencv_sweeps, from full_ and
+  // into level_img_, which nothing else writes until then;
   // its first deferred_from_ rows here, by every thread (full_level_pre_rows_, balanced
   // after each frame by iterate_opencv_sweeps).
   deferred_slot_ = defer_full_level ? slot : -1;
@@ -1076,16 +1076,12 @@ void FarnebackFlow::solve_levels(const FarnebackParams& p, FloatPlane u, FloatPl
     const bool opencv_box = !p.gaussian_window && p.opencv_box_sums;
     // Every split's buffers before the first frame that might take it (kAuto tries each).
     if (opencv_box && pool_ != nullptr && pool_->threads() > 1) grow_sweep_counters(p.iterations);
-    const BoxSplit split = opencv_box ? choose_box_split(li) : BoxSplit::kColumns;
+    // The next frame's full-resolution level, if its expansion was left to the sweeps: that
+    // was decided from this level's split (full_level_follows_sweeps), which it keeps.
+    const bool follow = li == 0 && deferred_slot_ >= 0;
+    const BoxSplit split = follow ? BoxSplit::kSweeps : opencv_box ? choose_box_split(li) : BoxSplit::kColumns;
     split_used_[li] = split;
     const auto started = std::chrono::steady_clock::now();
-    // The next frame's full-resolution level, if its expansion was left to the sweeps.
-    const bool follow = li == 0 && deferred_slot_ >= 0 && opencv_box && split == BoxSplit::kSweeps;
-    if (li == 0 && deferred_slot_ >= 0 && !follow) {  // (not expected: the split was known; timed)
-      build_level_image(full_, levels_[0], &level_img_);
-      poly_expand(level_img_, &level_r_[deferred_slot_][0]);
-      deferred_slot_ = -1;
-    }
     // The full-resolution level is timed with the part of the next frame's expansion made
     // before it (all of it for the splits other than the sweeps), so that kAuto compares like
     // with like.
