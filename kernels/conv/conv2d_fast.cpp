@@ -58,10 +58,28 @@ int64_t conv2d_fast_scratch_floats(const Conv2dShape& s, int lanes) {
   return rows * s.kh * s.stride_w * conv2d_fast_panel_len(s, lanes);
 }
 
+bool conv2d_depthwise3x3_same(const Conv2dShape& s) {
+  return conv2d_is_depthwise(s) && s.kh == 3 && s.kw == 3 && s.stride_h == 1 && s.stride_w == 1 && s.dil_h == 1 &&
+         s.dil_w == 1 && s.pad_top == 1 && s.pad_left == 1 && s.oh == s.ih && s.ow == s.iw;
+}
+
+bool conv2d_depthwise3x3_flat(const Conv2dShape& s, int lanes) {
+  // Where it measured faster than row by row, alone and fused with its 1x1 (the models run
+  // every head depthwise fused). On AVX-512 (taskset -c 1 bench_kernels, alternating builds,
+  // time new / old): alone the 256-channel depthwise at 16x20, 32x40, 64x80 and 128x160 ran at
+  // 0.46, 0.60, 0.87 and 1.18; fused at 32x40 and 64x80 at 1.016 and 1.060 (0 of 10 rounds
+  // faster), at 16x20 at 0.90. On AVX2 (16 registers) alone at 32x40 1.11. So rows of at
+  // most 2 vectors, on 16-lane ISAs.
+  return conv2d_depthwise3x3_same(s) && lanes >= 16 && s.ow <= 2 * lanes;
+}
+
 int64_t conv2d_fused_block_rows(int64_t ow, int lanes) {
   // The 1x1 kernel's pixel block: 3 vectors on 16-lane ISAs, else 2 (conv2d_fast_simd.cpp).
   const int64_t block = (lanes >= 16 ? 3 : 2) * lanes;
-  for (int64_t r = 1; r <= 8; ++r)
+  // Up to 16 rows: P5's 20 columns on AVX-512 take 12 (5 whole blocks); with 3 rows of 60
+  // pixels a block each, the pair at 256 x 16 x 20 ran 1.17x as long (bench_kernels' fused/
+  // rows, 6 alternating rounds, every one slower).
+  for (int64_t r = 1; r <= 16; ++r)
     if (r * ow % block == 0) return r;
   return std::max<int64_t>(1, std::min<int64_t>(8, (block + ow - 1) / ow));
 }

@@ -77,6 +77,12 @@ std::vector<float> conv2d_pack_weights_oc(const Conv2dShape& s, const float* w, 
 int64_t conv2d_fast_panel_len(const Conv2dShape& s, int lanes);
 // Floats of scratch one thread needs.
 int64_t conv2d_fast_scratch_floats(const Conv2dShape& s, int lanes);
+// Depthwise 3x3, stride 1, padding 1, undilated, output as wide as the input (every depthwise
+// layer of the models' heads).
+bool conv2d_depthwise3x3_same(const Conv2dShape& s);
+// Those with rows of at most 2 vectors on 16-lane ISAs (the heads' P5 planes on AVX-512) run
+// their rows as one flat run of vectors (conv2d_fast_simd.cpp, depthwise3x3_flat_rows).
+bool conv2d_depthwise3x3_flat(const Conv2dShape& s, int lanes);
 // The fused depthwise + 1x1 pair: output rows per block (a whole number of 1x1 pixel blocks
 // where a few rows make one, so the 1x1 runs without partial blocks), and per-thread scratch.
 int64_t conv2d_fused_block_rows(int64_t ow, int lanes);

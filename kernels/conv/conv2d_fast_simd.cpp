@@ -427,12 +427,9 @@ void depthwise_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const int64_t
 // past the row (a row narrower than a vector, the input's very last row) reads a
 // zero-extended copy of its kW + 2 columns. Same taps in the same order, the same zeros and
 // the same skipped rows as depthwise_row, so the same bits. (Moved into a header of templates
-// on the architecture, the same code ran 15-20 % slower; kept here.)
-bool is_depthwise3x3_same(const Conv2dShape& s) {
-  return conv2d_is_depthwise(s) && s.kh == 3 && s.kw == 3 && s.stride_h == 1 && s.stride_w == 1 && s.dil_h == 1 &&
-         s.dil_w == 1 && s.pad_top == 1 && s.pad_left == 1 && s.oh == s.ih && s.ow == s.iw;
-}
-
+// on the architecture, the same code ran 15-20 % slower; kept here.) conv2d_depthwise3x3_same
+// says which layers these are.
+//
 // The 9 taps of NV vectors: rows[u] is kernel row u's input row (null outside the image, its
 // taps skipped, unless kAllRows says none is), rows[u][off + v + j * kW + lane] tap (u, v) of
 // lane `lane` of vector j; wv the 9 weights, broadcast once per output row.
@@ -621,6 +618,119 @@ void depthwise3x3_row(const Conv2dFastArgs& a, int64_t c, int64_t oy, const floa
   else depthwise3x3_row_taps<false>(a, c, rows, wv, y_row, x_end);
 }
 
+// Column masks of a vector of flat positions in a plane of rows of w: col holds each lane's
+// column; advance moves it kW positions on (reps = ceil(kW / w) wraps at most).
+struct FlatColumns {
+  F col;
+  F width;
+  int reps;
+  void advance() {
+    col = col + F(static_cast<float>(kW));
+    for (int k = 0; k < reps; ++k) col = xsimd::select(col >= width, col - width, col);
+  }
+};
+
+// The 9 taps of one vector of flat positions from `at` (lane l at position at + l of a plane of
+// rows of w: tap (u, v) at src[at + l + (u - 1) * w + v - 1]), in depthwise3x3_sum's order: the
+// left (right) taps of lanes in column 0 (w - 1) are zeros, as there; with kRowMasks, lanes
+// before position `first_ok` (from `end_ok` on) keep their sums over kernel row 0 (row 2) — the
+// rows beyond the image, skipped.
+template <bool kRowMasks>
+inline F depthwise3x3_flat_taps(const float* src, int64_t at, int64_t w, const F* wv, const F& col, const F& width,
+                                float first_ok = 0.0f, float end_ok = 0.0f) {
+  alignas(64) static constexpr float kLane[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+  const auto left_ok = col != F(0.0f), right_ok = col != width - F(1.0f);
+  const F zero(0.0f);
+  F acc(0.0f);
+  for (int u = 0; u < 3; ++u) {
+    const float* r = src + at + (u - 1) * w;
+    const F t0 = simd::fma_exact<Arch>(wv[u * 3], xsimd::select(left_ok, F::load_unaligned(r - 1), zero), acc);
+    const F t1 = simd::fma_exact<Arch>(wv[u * 3 + 1], F::load_unaligned(r), t0);
+    const F t2 = simd::fma_exact<Arch>(wv[u * 3 + 2], xsimd::select(right_ok, F::load_unaligned(r + 1), zero), t1);
+    if constexpr (kRowMasks) {
+      const F pos = F::load_aligned(kLane) + F(static_cast<float>(at));
+      if (u == 0) {
+        const auto ok = pos >= F(first_ok);
+        acc = xsimd::select(ok, t2, acc);
+        continue;
+      }
+      if (u == 2) {
+        const auto ok = pos < F(end_ok);
+        acc = xsimd::select(ok, t2, acc);
+        continue;
+      }
+    }
+    acc = t2;
+  }
+  return acc;
+}
+
+// Rows [oy0, oy1) of channel c (input plane x_chan) into y (row oy at y + (oy - oy0) * ow) for
+// rows of at most 2 vectors (conv2d_depthwise3x3_flat): the rows as one flat run of positions
+// (input and output share the plane's stride), vectors of positions crossing row ends, four
+// at a time, each vector's bias and activation right after its taps — no lane shifts, partial
+// vectors or copies per row, and all the run's vectors independent. Column masks zero the
+// taps beyond a row's ends; the vectors whose taps would read outside the channel's plane (its
+// first and last row and a position either side) read a zero-extended copy instead and skip
+// the kernel rows beyond the image. The taps are depthwise3x3_sum's, in its order, with the
+// same zeros, and the epilogue is depthwise_store's: the same bits. Row by row, the P5 rows of
+// 20 columns (two vectors on AVX-512, each a 9-fma chain then a SiLU chain) were latency-bound.
+void depthwise3x3_flat_rows(const Conv2dFastArgs& a, int64_t c, int64_t oy0, int64_t oy1, const float* x_chan,
+                            float* y) {
+  const int64_t w = a.s.ow, h = a.s.oh, plane = h * w;
+  F wv[9];
+  for (int k = 0; k < 9; ++k) wv[k] = F(a.w[c * 9 + k]);
+  const F bias(a.bias ? a.bias[c] : 0.0f);
+  const auto finish = [&](const F& v) { return activate(a.act, a.bias ? v + bias : v); };
+  const int64_t begin = oy0 * w, end = oy1 * w;
+  // Vectors from `at` read positions [at - w - 1, at + kW + w + 1): inside the plane for at in
+  // [inner_lo, inner_hi); those also have no lane in the image's first or last row.
+  const int64_t inner_lo = w + 1, inner_hi = plane - kW - w;
+  alignas(64) float lanes0[kW];  // begin is a row's start: lane l is in column l mod w
+  for (int l = 0, col = 0; l < kW; ++l, col = col + 1 == w ? 0 : col + 1) lanes0[l] = static_cast<float>(col);
+  FlatColumns cols{F::load_aligned(lanes0), F(static_cast<float>(w)), static_cast<int>((kW + w - 1) / w)};
+  const auto store = [&](const F& v, int64_t at) {
+    if (at + kW <= end) return v.store_unaligned(y + (at - begin));
+    alignas(64) float tmp[kW];
+    v.store_aligned(tmp);
+    std::copy(tmp, tmp + (end - at), y + (at - begin));
+  };
+  const auto edge_vector = [&](int64_t at) {
+    // Positions [at - w - 1, at + kW + w + 1) of the plane, zero outside it.
+    alignas(64) float ext[kW + 2 * 2 * kW + 2];  // rows of at most 2 vectors
+    const int64_t lo = at - w - 1, n = kW + 2 * w + 2;
+    for (int64_t i = 0; i < n; ++i) ext[i] = lo + i >= 0 && lo + i < plane ? x_chan[lo + i] : 0.0f;
+    // In ext, the vector's positions start at w + 1, and the image's first row ends (last row
+    // starts) at w - lo (plane - w - lo).
+    const F acc = depthwise3x3_flat_taps<true>(ext, w + 1, w, wv, cols.col, cols.width, static_cast<float>(w - lo),
+                                               static_cast<float>(plane - w - lo));
+    store(finish(acc), at);
+    cols.advance();
+  };
+  int64_t at = begin;
+  for (; at < end && at < inner_lo; at += kW) edge_vector(at);
+  for (; at + 4 * kW <= std::min(end, inner_hi); at += 4 * kW) {
+    F acc[4];
+    for (int j = 0; j < 4; ++j) {
+      acc[j] = depthwise3x3_flat_taps<false>(x_chan, at + j * kW, w, wv, cols.col, cols.width);
+      cols.advance();
+    }
+    for (int j = 0; j < 4; ++j) finish(acc[j]).store_unaligned(y + (at + j * kW - begin));
+  }
+  for (; at < end && at < inner_hi; at += kW) {
+    store(finish(depthwise3x3_flat_taps<false>(x_chan, at, w, wv, cols.col, cols.width)), at);
+    cols.advance();
+  }
+  for (; at < end; at += kW) edge_vector(at);
+}
+
+// Output rows [oy0, oy1) of channel c (input plane x_chan) into y (row oy at y + (oy - oy0) * ow).
+void depthwise3x3_rows(const Conv2dFastArgs& a, int64_t c, int64_t oy0, int64_t oy1, const float* x_chan, float* y,
+                       const float* x_end) {
+  if (conv2d_depthwise3x3_flat(a.s, kW)) return depthwise3x3_flat_rows(a, c, oy0, oy1, x_chan, y);
+  for (int64_t oy = oy0; oy < oy1; ++oy) depthwise3x3_row(a, c, oy, x_chan, y + (oy - oy0) * a.s.ow, x_end);
+}
+
 // Offsets of the kw taps of a panel row (phase and index after stride de-interleaving).
 void depthwise_taps(const Conv2dFastArgs& a, int64_t* tap_off) {
   const Conv2dShape& s = a.s;
@@ -634,11 +744,10 @@ void depthwise_rows(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64
   int64_t tap_off[16];
   depthwise_taps(a, tap_off);
   const float* x_img = a.x + n * s.ic * s.ih * s.iw;
-  if (is_depthwise3x3_same(s)) {
+  if (conv2d_depthwise3x3_same(s)) {
     for (int64_t c = 0; c < s.oc; ++c)
-      for (int64_t oy = row_begin; oy < row_end; ++oy)
-        depthwise3x3_row(a, c, oy, x_img + c * s.ih * s.iw, a.y + (n * s.oc + c) * plane + oy * s.ow,
-                         x_img + s.ic * s.ih * s.iw);
+      depthwise3x3_rows(a, c, row_begin, row_end, x_img + c * s.ih * s.iw,
+                        a.y + (n * s.oc + c) * plane + row_begin * s.ow, x_img + s.ic * s.ih * s.iw);
     return;
   }
   PanelRowCache cache(s, x_img, a.panel_len, panel);
@@ -823,7 +932,7 @@ void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw
   PanelRowCache cache(s, dw.x + n * s.ic * s.ih * s.iw, dw.panel_len, panel);
   float* y_img = pw.y + n * pw.s.oc * plane;
   const float* x_img = dw.x + n * s.ic * s.ih * s.iw;
-  const bool direct = is_depthwise3x3_same(s);
+  const bool direct = conv2d_depthwise3x3_same(s);
   for (int64_t r0 = row_begin; r0 < row_end; r0 += rows) {
     const int64_t r1 = std::min(r0 + rows, row_end);
     // Input rows the next block adds, fetched ahead one channel at a time: each block reads a
@@ -837,9 +946,7 @@ void depthwise_pointwise_rows(const Conv2dFastArgs& dw, const Conv2dFastArgs& pw
           prefetch_span(row, row + s.iw);
         }
       if (direct) {
-        for (int64_t oy = r0; oy < r1; ++oy)
-          depthwise3x3_row(dw, c, oy, x_img + c * s.ih * s.iw, buf + c * block + (oy - r0) * s.ow,
-                           x_img + s.ic * s.ih * s.iw);
+        depthwise3x3_rows(dw, c, r0, r1, x_img + c * s.ih * s.iw, buf + c * block, x_img + s.ic * s.ih * s.iw);
         continue;
       }
       cache.start_channel(c);

@@ -122,6 +122,14 @@ std::vector<Case> policy(int lanes) {
   cases.push_back({3, 7, 6 * n + 9, 3, 3, 3, 1, 2, 2, 2, 2, 2, 3});
   cases.push_back({4, 5, 5 * n + 1, 4, 5, 5, 1, 2, 3, 2, 1, 1, 4});
   cases.push_back({3, 5, 8 * n + 9, 3, 3, 3, 2, 1, 1, 1, 1, 1, 3});  // the same at stride 2
+  // 3x3 same depthwise rows whose bias and activation run over several groups of rows (6 rows
+  // of 301 per pass), a group ending mid-range and the last value of a pass in a partial vector.
+  cases.push_back({2, 15, 301, 2, 3, 3, 1, 1, 1, 1, 1, 1, 2});
+  // Taller 3x3 same depthwise planes of rows up to 2 vectors wide (on 16-lane ISAs the flat
+  // run of rows: vectors crossing row ends, away from the plane's first and last rows, in
+  // groups of four and one by one).
+  cases.push_back({3, 19, n + 4, 3, 3, 3, 1, 1, 1, 1, 1, 1, 3});
+  cases.push_back({2, 23, 2 * n, 2, 3, 3, 1, 1, 1, 1, 1, 1, 2});
   // Wide direct rows: pixel blocks of 3 + 3 vectors, and 3 + 2 + 2 (stride 2, partial last).
   cases.push_back({3, 5, 5 * n + 3, 9, 3, 3, 1, 1, 1, 1, 1, 1, 1});
   cases.push_back({4, 7, 14 * n - 3, 10, 3, 3, 2, 1, 1, 1, 1, 1, 1});
@@ -162,6 +170,57 @@ TEST(Conv2dFast, BitIdenticalToTheReferenceOnEveryIsa) {
           if (HasFatalFailure()) return;
         }
         ++seed;
+      }
+  }
+  EXPECT_GT(tested, 0) << "no SIMD ISA available";
+}
+
+// The 3x3 "same" depthwise paths skip the kernel rows above the image's first row and below
+// its last, as the reference does, rather than multiplying zeros in: with infinite weights
+// in kernel rows 0 and 2 (middle column, which never leaves the image sideways) an fma with a
+// zero there would give NaN where the reference keeps the sum of the other taps. Row widths
+// for every path (row by row: a partial vector, short rows, wide rows; on 16-lane ISAs the
+// flat run of rows up to 2 vectors wide), one, two and many rows, split as threads split them.
+TEST(Conv2dFast, DepthwiseSkipsKernelRowsBeyondTheImage) {
+  const float inf = std::numeric_limits<float>::infinity();
+  int tested = 0;
+  for (Isa isa : available_isas()) {
+    const Conv2dFastTable* t = conv2d_fast_table(isa);
+    if (!t || isa == Isa::kScalar) continue;
+    ++tested;
+    const int64_t n = t->lanes;
+    for (int64_t w : {n - 1, n + 4, 2 * n, 2 * n + 3, 4 * n, 6 * n + 5, 10 * n + 3})
+      for (int64_t h : {int64_t(1), int64_t(2), int64_t(19)}) {
+        if (w < 1) continue;
+        const Case c{3, h, w, 3, 3, 3, 1, 1, 1, 1, 1, 1, 3};
+        const Conv2dShape s = shape_of(c, 1);
+        ASSERT_TRUE(conv2d_depthwise3x3_same(s));
+        const auto x = random_vec(static_cast<size_t>(s.ic * h * w), static_cast<uint32_t>(w * 31 + h));
+        auto wt = random_vec(static_cast<size_t>(s.oc * 9), static_cast<uint32_t>(w + h));
+        for (int64_t ch = 0; ch < s.oc; ++ch) {
+          wt[static_cast<size_t>(ch * 9 + 1)] = inf;
+          wt[static_cast<size_t>(ch * 9 + 7)] = -inf;
+        }
+        std::vector<float> want(static_cast<size_t>(s.oc * h * w)), got(want.size(), kGuard);
+        conv2d_reference(s, x.data(), wt.data(), nullptr, Activation::kNone, want.data(), 0, s.oc);
+        Conv2dFastArgs a;
+        a.s = s; a.x = x.data(); a.w = wt.data(); a.y = got.data();
+        a.panel_len = conv2d_fast_panel_len(s, t->lanes);
+        std::vector<float> scratch(static_cast<size_t>(conv2d_fast_scratch_floats(s, t->lanes)), kGuard);
+        t->depthwise_rows(a, 0, 0, h / 2, scratch.data());
+        t->depthwise_rows(a, 0, h / 2, h, scratch.data());
+        size_t finite = 0;
+        for (size_t i = 0; i < want.size(); ++i) {
+          finite += std::isfinite(want[i]) ? 1 : 0;
+          uint32_t gw, ww;
+          std::memcpy(&gw, &got[i], 4);
+          std::memcpy(&ww, &want[i], 4);
+          ASSERT_EQ(gw, ww) << isa_name(isa) << " w=" << w << " h=" << h << " element " << i << ": " << got[i]
+                            << " vs " << want[i];
+        }
+        if (h == 1) {
+          ASSERT_EQ(finite, want.size());  // one row: neither infinite weight is used
+        }
       }
   }
   EXPECT_GT(tested, 0) << "no SIMD ISA available";

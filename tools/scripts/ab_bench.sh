@@ -4,7 +4,7 @@
 # measured in the same minutes compare. Odd rounds run the old build first, even rounds the
 # new one, so that a drift of the VM's speed within a round does not always favour the same
 # build. Prints one line per binary per round: each selected benchmark's real time (Google
-# Benchmark rows: BM_... and bench_kernels' layer/, gemm/ and fma_peak/ rows); then, for the
+# Benchmark rows: BM_... and bench_kernels' layer/, fused/, gemm/ and fma_peak/ rows); then, for the
 # first selected benchmark, the median over the rounds of the ratio new / old within a round
 # and how many rounds the new build was faster in.
 #
@@ -31,7 +31,7 @@ for ((r = 1; r <= rounds; ++r)); do
   for label in "${order[@]}"; do
     bin=$([ "$label" = old ] && echo "$old" || echo "$new")
     line=$("${pin[@]}" "$bin" --benchmark_filter="$filter" --benchmark_min_time=0.5 --benchmark_color=false 2>&1 |
-      sed 's/\x1b\[[0-9;]*m//g' | awk '/^(BM_|layer\/|gemm\/|fma_peak\/)/ { printf "%s %s %s  ", $1, $2, $3 }')
+      sed 's/\x1b\[[0-9;]*m//g' | awk '/^(BM_|layer\/|fused\/|gemm\/|fma_peak\/)/ { printf "%s %s %s  ", $1, $2, $3 }')
     [ -n "$line" ] || { echo "ab_bench: $bin ran no benchmark matching '$filter'" >&2; exit 1; }
     echo "round $r $label: $line"
     first=$(echo "$line" | awk '{ print $2 }')
