@@ -276,6 +276,10 @@ inline void pointwise_block(const float* w, const float* x, int64_t stride, int6
 // Pixels per 1x1 block: 3 vectors where 8 x 3 accumulators fit the registers (AVX-512's 32),
 // else 2 — fewer weight broadcasts per fma. The same per-output order either way.
 constexpr int kPwNv = kW >= 16 ? 3 : 2;
+// 1x1s with at most this many input channels run one output-channel block at a time over
+// chunks of this many pixel blocks (pointwise_range).
+constexpr int64_t kPwOcOuterMaxIc = 32;
+constexpr int64_t kPwChunkBlocks = 16;
 
 template <int NV>
 inline void pointwise_store(const Conv2dFastArgs& a, const float* w, const float* src, int64_t stride, int64_t oc0,
@@ -319,6 +323,35 @@ void pointwise_range(const Conv2dFastArgs& a, const float* x_img, int64_t x_stri
       if (a.bias) acc = acc + F(a.bias[0]);
       activate(a.act, acc).store_unaligned(y_img + q);
     }
+  }
+  if (s.ic <= kPwOcOuterMaxIc && nb > 1) {
+    // Few input channels to many outputs (the AFPN's 16 -> 256 at P2): the output is the
+    // traffic. With every output-channel block per pixel block, the stores went to all oc
+    // planes at once (256 write streams); here one block of kMr planes at a time runs over a
+    // chunk of pixels (whose few input rows stay in L1 / L2 across the blocks). The same
+    // operations per output.
+    for (; q < p_end; q += kPwChunkBlocks * kBlock) {
+      const int64_t q_end = std::min(p_end, q + kPwChunkBlocks * kBlock);
+      const int64_t whole_end = q + (q_end - q) / kBlock * kBlock;
+      if (whole_end < q_end)  // a partial last block: its pixels copied once, zero-padded
+        for (int64_t c = 0; c < s.ic; ++c) {
+          std::fill(tail + c * kBlock, tail + (c + 1) * kBlock, 0.0f);
+          std::memcpy(tail + c * kBlock, x_img + c * x_stride + whole_end,
+                      static_cast<size_t>(q_end - whole_end) * sizeof(float));
+        }
+      for (int64_t b = 0; b < nb; ++b) {
+        const int64_t oc0 = b * kMr, valid = std::min<int64_t>(kMr, s.oc - oc0);
+        const float* w = a.w + b * s.ic * kMr;
+        for (int64_t qq = q; qq < whole_end; qq += kBlock)
+          pointwise_store<kPwNv>(a, w, x_img + qq, x_stride, oc0, valid, y_img + oc0 * y_stride + qq, y_stride, kBlock);
+        const int64_t count = q_end - whole_end;
+        float* y = y_img + oc0 * y_stride + whole_end;
+        if (count > 2 * kW) pointwise_store<kPwNv>(a, w, tail, kBlock, oc0, valid, y, y_stride, count);
+        else if (count > kW) pointwise_store<2>(a, w, tail, kBlock, oc0, valid, y, y_stride, count);
+        else if (count > 0) pointwise_store<1>(a, w, tail, kBlock, oc0, valid, y, y_stride, count);
+      }
+    }
+    return;
   }
   for (; q < p_end; q += kBlock) {
     const int64_t count = std::min<int64_t>(kBlock, p_end - q);

@@ -144,6 +144,9 @@ std::vector<Case> policy(int lanes) {
   // 1x1 to many output-channel blocks (as the models' 1x1s to 256 channels), over whole pixel
   // blocks and a partial one, oc not a block multiple.
   cases.push_back({7, 3, 3 * n + 2, 37, 1, 1, 1, 0, 0, 0, 0, 1, 1});
+  // ... over several chunks of pixel blocks (few input channels: one output-channel block at
+  // a time per chunk), ranges starting mid-block and a partial last block.
+  cases.push_back({5, 9, 9 * n + 5, 19, 1, 1, 1, 0, 0, 0, 0, 1, 1});
   // rows_oc: two output-channel vectors with a partial second block, whole pixel blocks and
   // every shorter rest, stride 2 (the backbone's downsampling) and 1.
   cases.push_back({5, 9, 3 * n + 7, 2 * n + 5, 3, 3, 2, 1, 1, 1, 1, 1, 1});
