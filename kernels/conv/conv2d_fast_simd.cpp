@@ -800,10 +800,11 @@ constexpr int oc_block_pixels(int nb) { return (kW >= 16 ? 24 : 12) / nb; }
 // The taps of P consecutive interior output pixels from ox0 (every tap inside the image) for
 // one block of NB output-channel vectors: acc[p][j] over K = (ic, kh, kw) in order, rows
 // outside the image skipped — the reference's operations per output. SW: the stride as a
-// constant (0: s.stride_w at run time).
-template <int NB, int P, int SW>
+// constant (0: s.stride_w at run time). With kLeftEdge, pixel 0 is the row's first, whose
+// kernel columns v < first_skip lie left of the image: skipped (not loaded) for it alone.
+template <int NB, int P, int SW, bool kLeftEdge = false>
 inline void oc_taps(const Conv2dShape& s, const float* x_img, const float* w, const int64_t* row_at, int64_t ox0,
-                    F (&acc)[P][NB]) {
+                    F (&acc)[P][NB], int64_t first_skip = 0) {
   const int64_t sw = SW > 0 ? SW : s.stride_w;
   for (int p = 0; p < P; ++p)
     for (int j = 0; j < NB; ++j) acc[p][j] = F(0.0f);
@@ -821,6 +822,7 @@ inline void oc_taps(const Conv2dShape& s, const float* x_img, const float* w, co
         for (int j = 0; j < NB; ++j) wv[j] = F::load_unaligned(w + j * kW);
         const float* b = r + v * s.dil_w;
         for (int p = 0; p < P; ++p) {
+          if (kLeftEdge && p == 0 && v < first_skip) continue;
           const F xb(b[p * sw]);
           for (int j = 0; j < NB; ++j) acc[p][j] = simd::fma_exact<Arch>(wv[j], xb, acc[p][j]);
         }
@@ -920,8 +922,18 @@ void rows_oc_nb(const Conv2dFastArgs& a, int64_t n, int64_t row_begin, int64_t r
         oc_taps_edge<NB>(s, x_img, w, row_at, ox, acc);
         oc_store<NB, 1>(a, bias_block, acc, oc0, valid, y_row + ox, plane);
       };
-      for (int64_t ox = 0; ox < x_lo; ++ox) edge(ox);
       int64_t ox = x_lo;
+      if (x_lo == 1 && kP <= x_hi) {
+        // The row's first pixel (its left taps outside) leads the first block, those taps
+        // skipped for it: one at a time, its two fma chains waited on the fma latency every
+        // tap (on the 20-column P5 rows of the 128 -> 256 stride-2 3x3, ~4 pixels' time).
+        F acc[kP][NB];
+        oc_taps<NB, kP, SW, true>(s, x_img, w, row_at, 0, acc, (s.pad_left + s.dil_w - 1) / s.dil_w);
+        oc_store<NB, kP>(a, bias_block, acc, oc0, valid, y_row, plane);
+        ox = kP;
+      } else {
+        for (int64_t e = 0; e < x_lo; ++e) edge(e);
+      }
       for (; ox + kP <= x_hi; ox += kP) oc_pixels<NB, kP, SW>(a, x_img, w, bias_block, row_at, ox, oc0, valid, y_row, plane);
       if (ox < x_hi) oc_pixels_rest<NB, SW>(a, x_img, w, bias_block, row_at, ox, x_hi - ox, oc0, valid, y_row, plane);
       for (ox = x_hi; ox < s.ow; ++ox) edge(ox);

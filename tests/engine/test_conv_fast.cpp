@@ -151,6 +151,9 @@ std::vector<Case> policy(int lanes) {
   // every shorter rest, stride 2 (the backbone's downsampling) and 1.
   cases.push_back({5, 9, 3 * n + 7, 2 * n + 5, 3, 3, 2, 1, 1, 1, 1, 1, 1});
   cases.push_back({3, 5, 4 * n + 9, 3 * n, 3, 3, 1, 1, 1, 1, 1, 1, 1});
+  // rows_oc with the row's first pixel in the first block: padding 2 with dilation 2 (its
+  // first kernel column alone outside).
+  cases.push_back({4, 9, 3 * n + 5, 2 * n + 3, 3, 3, 2, 2, 2, 2, 2, 2, 1});
   return cases;
 }
 
