@@ -122,8 +122,8 @@ std::vector<Case> policy(int lanes) {
   cases.push_back({3, 7, 6 * n + 9, 3, 3, 3, 1, 2, 2, 2, 2, 2, 3});
   cases.push_back({4, 5, 5 * n + 1, 4, 5, 5, 1, 2, 3, 2, 1, 1, 4});
   cases.push_back({3, 5, 8 * n + 9, 3, 3, 3, 2, 1, 1, 1, 1, 1, 3});  // the same at stride 2
-  // 3x3 same depthwise rows whose bias and activation run over several groups of rows (6 rows
-  // of 301 per pass), a group ending mid-range and the last value of a pass in a partial vector.
+  // Wide 3x3 same depthwise rows (301 columns: 4-vector blocks, single vectors and a partial
+  // one on every ISA) on a taller plane.
   cases.push_back({2, 15, 301, 2, 3, 3, 1, 1, 1, 1, 1, 1, 2});
   // Taller 3x3 same depthwise planes of rows up to 2 vectors wide (on 16-lane ISAs the flat
   // run of rows: vectors crossing row ends, away from the plane's first and last rows, in

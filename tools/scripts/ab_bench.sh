@@ -4,9 +4,9 @@
 # measured in the same minutes compare. Odd rounds run the old build first, even rounds the
 # new one, so that a drift of the VM's speed within a round does not always favour the same
 # build. Prints one line per binary per round: each selected benchmark's real time (Google
-# Benchmark rows: BM_... and bench_kernels' layer/, fused/, gemm/ and fma_peak/ rows); then, for the
-# first selected benchmark, the median over the rounds of the ratio new / old within a round
-# and how many rounds the new build was faster in.
+# Benchmark rows: BM_... and bench_kernels' layer/, fused/, gemm/ and fma_peak/ rows); then,
+# for the first selected benchmark, the median over the rounds of the ratio new / old within a
+# round and how many rounds the new build was faster in.
 #
 #   tools/scripts/ab_bench.sh OLD_BINARY NEW_BINARY FILTER [ROUNDS] [CPU]
 #
