@@ -289,6 +289,24 @@ inline void pointwise_store(const Conv2dFastArgs& a, const float* w, const float
   store_block<NV>(acc, a.bias, oc0, valid, a.act, y, plane, count);
 }
 
+// Pixels [q, q + count) of every input channel copied into tail ([ic][block], zero-padded),
+// so that a partial pixel block's loads never read past the tensor.
+inline void copy_partial_block(const float* x_img, int64_t x_stride, int64_t ic, int64_t q, int64_t count,
+                               int64_t block, float* tail) {
+  for (int64_t c = 0; c < ic; ++c) {
+    std::fill(tail + c * block, tail + (c + 1) * block, 0.0f);
+    std::memcpy(tail + c * block, x_img + c * x_stride + q, static_cast<size_t>(count) * sizeof(float));
+  }
+}
+
+// One register block of `count` (1 .. kPwNv * kW) pixels, with as few vectors as cover them.
+inline void pointwise_store_count(const Conv2dFastArgs& a, const float* w, const float* src, int64_t stride,
+                                  int64_t oc0, int64_t valid, float* y, int64_t plane, int64_t count) {
+  if (count > 2 * kW) pointwise_store<kPwNv>(a, w, src, stride, oc0, valid, y, plane, count);
+  else if (count > kW) pointwise_store<2>(a, w, src, stride, oc0, valid, y, plane, count);
+  else pointwise_store<1>(a, w, src, stride, oc0, valid, y, plane, count);
+}
+
 // Pixels [p_begin, p_end) of one image: input channel c at x_img + c * x_stride, output
 // channel o at y_img + o * y_stride (the plane, or a row buffer of the fused depthwise pair).
 void pointwise_range(const Conv2dFastArgs& a, const float* x_img, int64_t x_stride, float* y_img, int64_t y_stride,
@@ -333,22 +351,15 @@ void pointwise_range(const Conv2dFastArgs& a, const float* x_img, int64_t x_stri
     for (; q < p_end; q += kPwChunkBlocks * kBlock) {
       const int64_t q_end = std::min(p_end, q + kPwChunkBlocks * kBlock);
       const int64_t whole_end = q + (q_end - q) / kBlock * kBlock;
-      if (whole_end < q_end)  // a partial last block: its pixels copied once, zero-padded
-        for (int64_t c = 0; c < s.ic; ++c) {
-          std::fill(tail + c * kBlock, tail + (c + 1) * kBlock, 0.0f);
-          std::memcpy(tail + c * kBlock, x_img + c * x_stride + whole_end,
-                      static_cast<size_t>(q_end - whole_end) * sizeof(float));
-        }
+      const int64_t rest = q_end - whole_end;  // a partial last block: copied once for every oc block
+      if (rest > 0) copy_partial_block(x_img, x_stride, s.ic, whole_end, rest, kBlock, tail);
       for (int64_t b = 0; b < nb; ++b) {
         const int64_t oc0 = b * kMr, valid = std::min<int64_t>(kMr, s.oc - oc0);
         const float* w = a.w + b * s.ic * kMr;
         for (int64_t qq = q; qq < whole_end; qq += kBlock)
           pointwise_store<kPwNv>(a, w, x_img + qq, x_stride, oc0, valid, y_img + oc0 * y_stride + qq, y_stride, kBlock);
-        const int64_t count = q_end - whole_end;
-        float* y = y_img + oc0 * y_stride + whole_end;
-        if (count > 2 * kW) pointwise_store<kPwNv>(a, w, tail, kBlock, oc0, valid, y, y_stride, count);
-        else if (count > kW) pointwise_store<2>(a, w, tail, kBlock, oc0, valid, y, y_stride, count);
-        else if (count > 0) pointwise_store<1>(a, w, tail, kBlock, oc0, valid, y, y_stride, count);
+        if (rest > 0)
+          pointwise_store_count(a, w, tail, kBlock, oc0, valid, y_img + oc0 * y_stride + whole_end, y_stride, rest);
       }
     }
     return;
@@ -358,11 +369,7 @@ void pointwise_range(const Conv2dFastArgs& a, const float* x_img, int64_t x_stri
     const float* src = x_img + q;
     int64_t stride = x_stride;
     if (count < kBlock) {
-      // A partial block: its pixels copied, zero-padded, so no load reads past the tensor.
-      for (int64_t c = 0; c < s.ic; ++c) {
-        std::fill(tail + c * kBlock, tail + (c + 1) * kBlock, 0.0f);
-        std::memcpy(tail + c * kBlock, x_img + c * x_stride + q, static_cast<size_t>(count) * sizeof(float));
-      }
+      copy_partial_block(x_img, x_stride, s.ic, q, count, kBlock, tail);
       src = tail;
       stride = kBlock;
     }
@@ -379,10 +386,7 @@ void pointwise_range(const Conv2dFastArgs& a, const float* x_img, int64_t x_stri
           prefetch_span<2>(ahead + c * x_stride, ahead + c * x_stride + kBlock);
       const int64_t oc0 = b * kMr, valid = std::min<int64_t>(kMr, s.oc - oc0);
       const float* w = a.w + b * s.ic * kMr;
-      float* y = y_img + oc0 * y_stride + q;
-      if (count > 2 * kW) pointwise_store<kPwNv>(a, w, src, stride, oc0, valid, y, y_stride, count);
-      else if (count > kW) pointwise_store<2>(a, w, src, stride, oc0, valid, y, y_stride, count);
-      else pointwise_store<1>(a, w, src, stride, oc0, valid, y, y_stride, count);
+      pointwise_store_count(a, w, src, stride, oc0, valid, y_img + oc0 * y_stride + q, y_stride, count);
     }
   }
 }

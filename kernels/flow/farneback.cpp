@@ -896,9 +896,9 @@ void FarnebackFlow::expand_frame(ConstPlane8 frame, int slot, bool defer_full_le
     if (li == 0) full_level_expansion_ = std::chrono::steady_clock::now() - start;
   }
   // A deferred full-resolution level is expanded by iterate_opencv_sweeps, from full_ and
-  // into level_img_, which nothing else writes until then;
-  // its first deferred_from_ rows here, by every thread (full_level_pre_rows_, balanced
-  // after each frame by iterate_opencv_sweeps).
+  // into level_img_, which nothing else writes until then; its first deferred_from_ rows
+  // here, by every thread (full_level_pre_rows_, balanced after each frame by
+  // iterate_opencv_sweeps).
   deferred_slot_ = defer_full_level ? slot : -1;
   if (!defer_full_level) return;
   const Level& lv = levels_[0];
